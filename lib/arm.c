@@ -345,8 +345,6 @@ at_status at_arm_init(at_arm *a, const at_arm_settings *s)
     a->nlopt = (void *)0;
     for (int i = 0; i < 4; i++)
         a->last_angles[i] = s->start_pose_rad[i];
-    at_m3_identity(a->R_prev);
-    a->have_prev = 0;
     ekf_reset(a, s->start_pose_rad[3]);
     if (s->method == AT_METHOD_ANNEALED && s->seeder == AT_SEEDER_NLOPT)
         return at_seed_create(s->seeder, &a->nlopt);
@@ -716,15 +714,17 @@ void at_arm_step(at_arm *a, at_fusion *f, at_real dt, at_pose *pose)
     }
     at_m3_column(in.x, in.R_wf, 0);
     at_m3_column(in.y, in.R_wf, 1);
-    at_v3_set(in.omega, AT_R(0.0), AT_R(0.0), AT_R(0.0));
-    if (a->have_prev && dt > AT_R(0.0)) {
-        at_real dR[9];
-        at_m3_mul_nt(dR, in.R_wf, a->R_prev);
-        at_m3_to_rotvec(in.omega, dR);
-        at_v3_scale(in.omega, in.omega, AT_R(1.0) / dt);
+    /* The forearm's angular velocity in W is the sensor's, R_WS·ω_S. Taken from the fusion's
+     * trapezoidal step rate, not from the difference of successive orientations: the filter
+     * differentiates ω×r once more, and the orientation's 4th-order (Magnus) step weights
+     * the last three gyro samples (−1, 8, 5)/12, which raised the noise of that derivative
+     * by 60 % (measured: gyro noise alone, forearm pattern, mean wrist error 2.00 → 2.16 cm).
+     * A left arm is computed in the mirror image, where ω, a pseudovector, is −M·ω. */
+    at_m3_apply(in.omega, f->R_ws, f->w_step);
+    if (left) {
+        in.omega[0] = -in.omega[0];
+        in.omega[2] = -in.omega[2];
     }
-    at_m3_copy(a->R_prev, in.R_wf);
-    a->have_prev = 1;
 
     arm_out out;
     out.iterations = 0u;

@@ -6,10 +6,21 @@
 
 #include "math3.h"
 
+/* The still floor of the zero-velocity hand-over (see at_fusion_step): twice the RMS norm
+ * of the accelerometer's noise as measured over the initial rest, so it follows the sensor
+ * in use (MTx-class noise, 0.014 m/s² per axis at 100 Hz: 0.049 m/s²; a noiseless
+ * recording: the minimum). Bounded by the rest threshold above and, below, by what float
+ * rounding of a_w (≈ 1e-5 m/s²) and a motion's smooth start can tell apart. */
+#define AT_ONSET_FLOOR_MIN_M_S2 AT_R(0.001)
+#define AT_ONSET_FLOOR_MAX_M_S2 AT_R(0.05)
+
 void at_fusion_settings_default(at_fusion_settings *s)
 {
-    /* exact for a constant rate over a sample, at the cost of one sin/cos */
-    s->integrator = AT_INTEGRATOR_EXPMAP;
+    /* exact for a constant rate over a sample, at the cost of one sin/cos; 4th order in the
+     * step with the Magnus terms (measured on noiseless simulated arm motion: the 2nd-order
+     * trapezoid's coning error alone drifted the free model 0.53–0.61 m in 60 s of whole-arm
+     * left–right or random motion; the Magnus step 4.9–5.7 mm, the position scheme's level) */
+    s->integrator = AT_INTEGRATOR_MAGNUS4;
     /* Off: measured on BROAD it does not improve the orientation, and it delays the signal
      * (a 2nd-order Butterworth delays by √2/(2π·f_c) at low frequency: 22 ms at 10 Hz). */
     s->prefilter_hz = AT_R(0.0);
@@ -67,7 +78,8 @@ at_status at_fusion_check(const at_fusion_settings *s)
         return AT_ERR_NULL;
     if (s->gyr_timing != AT_RATE_INSTANT && s->gyr_timing != AT_RATE_INTERVAL_MEAN)
         return AT_ERR_BAD_ENUM;
-    if (s->integrator != AT_INTEGRATOR_PAPER && s->integrator != AT_INTEGRATOR_EXPMAP)
+    if (s->integrator != AT_INTEGRATOR_PAPER && s->integrator != AT_INTEGRATOR_EXPMAP &&
+        s->integrator != AT_INTEGRATOR_MAGNUS4)
         return AT_ERR_BAD_ENUM;
     const at_real v[] = {s->prefilter_hz, s->gravity_m_s2, s->init_rest_s, s->tilt_gain,
                          s->tilt_gate_m_s2, s->mag_gain, s->mag_gate, s->rest_gyr_rad_s,
@@ -94,6 +106,46 @@ at_status at_fusion_check(const at_fusion_settings *s)
     return AT_OK;
 }
 
+/* The bias re-estimated at a rest takes effect late. The detector ends a rest only once the
+ * motion exceeds its thresholds, so the last samples of a spell may be a slow start whose
+ * rate would leak into the estimate and, through the bias, into the orientation. So the
+ * running estimate (bias_live) is checkpointed every 0.25 s and the bias in use is the
+ * checkpoint from 0.25–0.5 s before; when the rest ends the running estimate is dropped.
+ * Measured on noiseless whole-arm motion: a bias that took effect at once left a
+ * 0.025 mrad tilt from the first 0.25 s of motion (0.4 m of free-model drift after 60 s). */
+static void bias_rest_restart(at_fusion *f)
+{
+    at_v3_copy(f->bias_live, f->gyr_bias);
+    at_v3_copy(f->bias_ckpt[0], f->gyr_bias);
+    at_v3_copy(f->bias_ckpt[1], f->gyr_bias);
+    f->ckpt_timer_s = AT_R(0.0);
+}
+
+static void bias_rest_step(at_fusion *f, const at_real gyr[3], at_real dt)
+{
+    /* b += (dt/τ)·(ω − b): a first-order low-pass of the raw rate */
+    at_real k = dt / (f->set.bias_rest_tau_s + dt), d[3];
+    at_v3_sub(d, gyr, f->bias_live);
+    at_v3_axpy(f->bias_live, k, d);
+    f->ckpt_timer_s += dt;
+    if (f->ckpt_timer_s + AT_R(0.5) * dt >= AT_R(0.25)) {
+        f->ckpt_timer_s = AT_R(0.0);
+        at_v3_copy(f->bias_ckpt[1], f->bias_ckpt[0]);
+        at_v3_copy(f->bias_ckpt[0], f->bias_live);
+        at_v3_copy(f->gyr_bias, f->bias_ckpt[1]);
+    }
+}
+
+/* A correction of the bias from elsewhere (the tilt's integral term) moves every stored
+ * estimate alike. */
+static void bias_shift(at_fusion *f, at_real k, const at_real d[3])
+{
+    at_v3_axpy(f->gyr_bias, k, d);
+    at_v3_axpy(f->bias_live, k, d);
+    at_v3_axpy(f->bias_ckpt[0], k, d);
+    at_v3_axpy(f->bias_ckpt[1], k, d);
+}
+
 void at_fusion_init(at_fusion *f, const at_fusion_settings *s, const at_real R_ws0[9],
                     const at_real pos0[3])
 {
@@ -113,16 +165,21 @@ void at_fusion_init(at_fusion *f, const at_fusion_settings *s, const at_real R_w
     at_v3_copy(f->acc_w, zero);
     at_v3_copy(f->acc_w_prev, zero);
     at_v3_copy(f->w_prev, zero);
+    at_v3_copy(f->w_prev2, zero);
+    at_v3_copy(f->w_step, zero);
+    f->dt_prev = AT_R(0.0);
     f->have_w_prev = 0;
     at_v3_copy(f->v_onset, zero);
+    at_v3_copy(f->p_onset, zero);
+    f->onset_floor_m_s2 = AT_ONSET_FLOOR_MAX_M_S2;
     f->was_at_rest = 1;
-    at_v3_copy(f->bias_ckpt[0], zero);
-    at_v3_copy(f->bias_ckpt[1], zero);
-    f->ckpt_timer_s = AT_R(0.0);
     at_v3_copy(f->gyr_bias, zero);
+    bias_rest_restart(f);
     at_v3_copy(f->init_acc_sum, zero);
     at_v3_copy(f->init_gyr_sum, zero);
     at_v3_copy(f->init_mag_sum, zero);
+    at_v3_copy(f->init_acc_ref, zero);
+    f->init_acc_sq = AT_R(0.0);
     f->gravity_m_s2 = s->gravity_m_s2;
     f->initialised = 0;
     f->at_rest = 1; /* the initial rest is assumed */
@@ -147,6 +204,20 @@ static int saturated(const at_fusion_settings *s, const at_real a[3], const at_r
     return 0;
 }
 
+
+static at_real onset_floor(const at_fusion *f, const at_real mean[3])
+{
+    at_real n = (at_real)f->init_count, d[3];
+    at_v3_sub(d, mean, f->init_acc_ref); /* the mean of the shifted samples */
+    at_real var = f->init_acc_sq / n - at_v3_dot(d, d);
+    at_real floor = AT_R(2.0) * at_sqrt(var > AT_R(0.0) ? var : AT_R(0.0));
+    if (floor < AT_ONSET_FLOOR_MIN_M_S2)
+        floor = AT_ONSET_FLOOR_MIN_M_S2;
+    if (floor > f->set.rest_acc_m_s2)
+        floor = f->set.rest_acc_m_s2;
+    return floor;
+}
+
 /* The initial rest: average, then start everything from the averages. */
 static void init_rest_step(at_fusion *f, const at_real acc[3], const at_real gyr[3],
                            const at_real *mag, at_real dt)
@@ -163,9 +234,17 @@ static void init_rest_step(at_fusion *f, const at_real acc[3], const at_real gyr
             at_v3_set(f->init_acc_sum, AT_R(0.0), AT_R(0.0), AT_R(0.0));
             at_v3_set(f->init_gyr_sum, AT_R(0.0), AT_R(0.0), AT_R(0.0));
             at_v3_set(f->init_mag_sum, AT_R(0.0), AT_R(0.0), AT_R(0.0));
+            f->init_acc_sq = AT_R(0.0);
             f->init_count = f->init_mag_count = 0;
             f->init_elapsed_s = AT_R(0.0);
         }
+    }
+    if (f->init_count == 0)
+        at_v3_copy(f->init_acc_ref, acc);
+    {
+        at_real d[3];
+        at_v3_sub(d, acc, f->init_acc_ref);
+        f->init_acc_sq += at_v3_dot(d, d);
     }
     at_v3_add(f->init_acc_sum, f->init_acc_sum, acc);
     at_v3_add(f->init_gyr_sum, f->init_gyr_sum, gyr);
@@ -188,9 +267,8 @@ static void init_rest_step(at_fusion *f, const at_real acc[3], const at_real gyr
         return;
 
     at_v3_scale(f->gyr_bias, f->init_gyr_sum, AT_R(1.0) / n);
-    at_v3_copy(f->bias_ckpt[0], f->gyr_bias);
-    at_v3_copy(f->bias_ckpt[1], f->gyr_bias);
-    f->ckpt_timer_s = AT_R(0.0);
+    f->onset_floor_m_s2 = onset_floor(f, ma);
+    bias_rest_restart(f);
     at_real gn = at_v3_norm(ma);
     if (s->calibrate_gravity && gn > AT_R(0.5) * s->gravity_m_s2 &&
         gn < AT_R(1.5) * s->gravity_m_s2)
@@ -209,8 +287,72 @@ static void init_rest_step(at_fusion *f, const at_real acc[3], const at_real gyr
     f->at_rest = 1;
 }
 
-/* Below this gravity-free acceleration a sample at rest looks still (see the ZUPT below). */
-#define AT_ONSET_FLOOR_M_S2 AT_R(0.05)
+/* The rotation over a sample as a mean rate: Exp(S(w_int·dt)) turns R from the previous
+ * sample's orientation to this one's.
+ *
+ * AT_RATE_INSTANT: the rate is sampled at the instant (MT9/MTx analogue gyros, the
+ * simulator). EXPMAP takes the mean of the two end rates, the trapezoidal rule, which
+ * removes the half-sample lead that otherwise tilts R by ~0.4° in arm motion and leaks
+ * gravity into a_w. MAGNUS4 fits a parabola through the last three rates (u = −1, 0, 1 over
+ * the step [0, 1]) and takes the two-point Gauss–Legendre Magnus step
+ *   Ω = h/2·(ω_a + ω_b) + (√3/12)·h²·(ω_a × ω_b),  ω_a,b = ω(1/2 ∓ √3/6),
+ * 4th order in h (Iserles & Nørsett; the sign is that of R' = R·S(ω)). A rate axis that
+ * turns (coning: several joints moving at once) makes the 2nd-order step's error secular,
+ * and 1e-6 rad/s of tilt drift is already 0.35 m of position after 60 s. Samples unevenly
+ * spaced (a gap) fall back to the straight line through the two end rates, whose Magnus
+ * term is (h²/12)·(ω_0 × ω_1).
+ *
+ * AT_RATE_INTERVAL_MEAN: the sample's rate is the mean over the interval that ends with it
+ * (sensors that integrate internally); measured on BROAD, using the mean of the two end
+ * rates instead raised the mean inclination RMSE from 0.88° to 1.14°. MAGNUS4 adds the
+ * classic coning correction of two successive angle increments, (1/12)·Δθ_{k−1} × Δθ_k. */
+static void step_rate(at_fusion *f, const at_real w[3], at_real dt, at_real w_int[3])
+{
+    const at_fusion_settings *s = &f->set;
+    const int magnus = s->integrator == AT_INTEGRATOR_MAGNUS4;
+    const int even = f->have_w_prev >= 1 && at_fabs(dt - f->dt_prev) <= AT_R(0.01) * dt;
+    at_real c[3];
+    if (s->gyr_timing == AT_RATE_INSTANT && f->have_w_prev) {
+        at_v3_add(f->w_step, w, f->w_prev);
+        at_v3_scale(f->w_step, f->w_step, AT_R(0.5));
+    } else {
+        at_v3_copy(f->w_step, w);
+    }
+    if (s->gyr_timing == AT_RATE_INTERVAL_MEAN || !f->have_w_prev) {
+        at_v3_copy(w_int, w);
+        if (magnus && f->have_w_prev && s->gyr_timing == AT_RATE_INTERVAL_MEAN && even) {
+            at_v3_cross(c, f->w_prev, w);
+            at_v3_axpy(w_int, f->dt_prev / AT_R(12.0), c);
+        }
+    } else if (magnus && f->have_w_prev >= 2 && even) {
+        /* Lagrange weights of the parabola through (−1, w_prev2), (0, w_prev), (1, w) */
+        const at_real u[2] = {AT_R(0.5) - AT_R(0.28867513459481287),
+                              AT_R(0.5) + AT_R(0.28867513459481287)};
+        at_real g[2][3];
+        for (int j = 0; j < 2; j++) {
+            at_real lm = AT_R(0.5) * u[j] * (u[j] - AT_R(1.0));
+            at_real l0 = AT_R(1.0) - u[j] * u[j];
+            at_real l1 = AT_R(0.5) * u[j] * (u[j] + AT_R(1.0));
+            for (int i = 0; i < 3; i++)
+                g[j][i] = lm * f->w_prev2[i] + l0 * f->w_prev[i] + l1 * w[i];
+        }
+        at_v3_add(w_int, g[0], g[1]);
+        at_v3_scale(w_int, w_int, AT_R(0.5));
+        at_v3_cross(c, g[0], g[1]);
+        at_v3_axpy(w_int, AT_R(0.14433756729740643) * dt, c); /* √3/12 */
+    } else {
+        at_v3_copy(w_int, f->w_step);
+        if (magnus) {
+            at_v3_cross(c, f->w_prev, w);
+            at_v3_axpy(w_int, dt / AT_R(12.0), c);
+        }
+    }
+    at_v3_copy(f->w_prev2, f->w_prev);
+    at_v3_copy(f->w_prev, w);
+    f->dt_prev = dt;
+    if (f->have_w_prev < 2)
+        f->have_w_prev++;
+}
 
 void at_fusion_step(at_fusion *f, const at_real acc_in[3], const at_real gyr_in[3],
                     const at_real *mag, at_real dt)
@@ -236,29 +378,15 @@ void at_fusion_step(at_fusion *f, const at_real acc_in[3], const at_real gyr_in[
     }
 
     at_v3_sub(w, gyr, f->gyr_bias);
-    /* AT_RATE_INTERVAL_MEAN: the sample's rate is the mean over the interval that ends with
-     * it (sensors that integrate internally); measured on BROAD, using the mean of the two
-     * end rates instead raised the mean inclination RMSE from 0.88° to 1.14°.
-     * AT_RATE_INSTANT: the rate is sampled at the instant (MT9/MTx analogue gyros, the
-     * simulator); the mean of the two end rates is the trapezoidal rule, which removes the
-     * half-sample lead that otherwise tilts R by ~0.4° in arm motion and leaks gravity into
-     * a_w. */
     at_real w_int[3];
-    if (s->gyr_timing == AT_RATE_INSTANT && f->have_w_prev) {
-        at_v3_add(w_int, w, f->w_prev);
-        at_v3_scale(w_int, w_int, AT_R(0.5));
-    } else {
-        at_v3_copy(w_int, w);
-    }
-    at_v3_copy(f->w_prev, w);
-    f->have_w_prev = 1;
+    step_rate(f, w, dt, w_int);
     at_orient_gyro(&f->orient, w_int, dt, s->integrator);
     if (s->tilt_gain > AT_R(0.0) &&
         at_orient_tilt(&f->orient, acc, dt, f->gravity_m_s2, s->tilt_gate_m_s2) &&
         s->bias_gain > AT_R(0.0)) {
         /* The corrections turn the sensor at δ_S/dt = −(bias error) along the axes gravity
          * can see: an integral term b −= k_b·δ_S pulls the bias in (Mahony's integral gain). */
-        at_v3_axpy(f->gyr_bias, -s->bias_gain, f->orient.last_corr_b);
+        bias_shift(f, -s->bias_gain, f->orient.last_corr_b);
     }
     if (s->mag_gain > AT_R(0.0) && mag) {
         at_orient_mag(&f->orient, mag, dt, s->mag_gain, s->mag_gate);
@@ -272,40 +400,37 @@ void at_fusion_step(at_fusion *f, const at_real acc_in[3], const at_real gyr_in[
     f->at_rest = at_rest_update(&f->rest, acc, w, f->R_ws, f->gravity_m_s2, dt,
                                 s->rest_gyr_rad_s, s->rest_acc_m_s2, s->rest_min_s);
     f->rest_time_s = f->at_rest ? f->rest.timer_s : AT_R(0.0);
-    if (f->at_rest && s->bias_rest_tau_s > AT_R(0.0)) {
-        /* slow re-estimation at rest: b += (dt/τ)·(ω − b), ω low-passed over 40 ms */
-        at_real k = dt / (s->bias_rest_tau_s + dt);
-        at_v3_axpy(f->gyr_bias, k, f->rest.w_lp);
-        /* The detector ends a rest only once motion exceeds its thresholds, so the last
-         * samples of a spell may be a slow start: checkpoint the bias every 0.25 s and, when
-         * the rest ends, go back to the one from 0.25–0.5 s before (measured: on noiseless
-         * arm motion the start of each movement otherwise left ~4e-4 rad/s in the bias). */
-        f->ckpt_timer_s += dt;
-        if (f->ckpt_timer_s >= AT_R(0.25)) {
-            f->ckpt_timer_s = AT_R(0.0);
-            at_v3_copy(f->bias_ckpt[1], f->bias_ckpt[0]);
-            at_v3_copy(f->bias_ckpt[0], f->gyr_bias);
-        }
-    } else if (!f->at_rest && f->was_at_rest && s->bias_rest_tau_s > AT_R(0.0)) {
-        at_v3_copy(f->gyr_bias, f->bias_ckpt[1]);
-    }
+    if (f->at_rest && !f->was_at_rest)
+        bias_rest_restart(f);
+    if (f->at_rest && s->bias_rest_tau_s > AT_R(0.0))
+        bias_rest_step(f, gyr, dt);
     at_integrate_step(f->pos_m, f->vel_m_s, f->acc_w_prev, f->acc_w, dt); /* eq. (1) */
     if (f->at_rest) {
         /* Zero-velocity update. The detector ends a rest only once the motion exceeds its
          * thresholds, so a slow start has been moving for a while already: integrate the
-         * acceleration since it last looked still (below AT_ONSET_FLOOR_M_S2, around the
-         * noise of an MT9-class accelerometer) and hand that velocity over when the rest
-         * ends. Measured on a noiseless reach trial: the free model 10 s after motion
-         * starts was 6.3 cm off with no hand-over, 2.2 cm with a 0.1-s window, 5 mm now. */
-        if (at_v3_norm(f->acc_w) < AT_ONSET_FLOOR_M_S2)
+         * acceleration since it last looked still (under the floor measured at the initial
+         * rest) and hand that velocity and displacement over when the rest ends. Measured on
+         * noiseless recordings: the rest ends 0.06–0.3 s after the motion starts; the whole-arm
+         * pattern's free model was 1.7 cm off 10 s later with a fixed 0.05 m/s² floor and no
+         * displacement hand-over, 0.9 mm now (the reference integrator started from the truth:
+         * 0.8 mm). */
+        if (at_v3_norm(f->acc_w) < f->onset_floor_m_s2) {
             at_v3_set(f->v_onset, AT_R(0.0), AT_R(0.0), AT_R(0.0));
-        else
+            at_v3_set(f->p_onset, AT_R(0.0), AT_R(0.0), AT_R(0.0));
+        } else {
+            /* the integration above ran from v = 0: add what the zeroing removed */
+            at_v3_axpy(f->p_onset, dt, f->v_onset);
             for (int i = 0; i < 3; i++)
                 f->v_onset[i] += AT_R(0.5) * (f->acc_w_prev[i] + f->acc_w[i]) * dt;
+        }
         at_v3_set(f->vel_m_s, AT_R(0.0), AT_R(0.0), AT_R(0.0));
     } else if (f->was_at_rest) {
+        /* this sample's integration also ran from v = 0 */
+        at_v3_axpy(f->p_onset, dt, f->v_onset);
+        at_v3_add(f->pos_m, f->pos_m, f->p_onset);
         at_v3_add(f->vel_m_s, f->vel_m_s, f->v_onset);
         at_v3_set(f->v_onset, AT_R(0.0), AT_R(0.0), AT_R(0.0));
+        at_v3_set(f->p_onset, AT_R(0.0), AT_R(0.0), AT_R(0.0));
     }
     f->was_at_rest = f->at_rest;
     at_v3_copy(f->acc_w_prev, f->acc_w);

@@ -18,6 +18,9 @@ typedef struct at_fusion {
     at_real vel_m_s[3];   /* velocity of the sensor in W */
     at_real pos_m[3];     /* position of the sensor in W */
     at_real gyr_bias[3];  /* current gyroscope bias estimate, rad/s */
+    at_real w_step[3];    /* bias-corrected mean rate over the last step, sensor frame: the
+                             trapezoid of the end rates (instantaneous samples), no Magnus
+                             terms: the least noisy rate, for consumers that need one */
     at_real gravity_m_s2; /* |g| in use */
     int initialised;      /* 0 while the initial rest is being averaged */
     int at_rest;
@@ -29,16 +32,23 @@ typedef struct at_fusion {
     at_real init_pos[3];
     at_real rest_time_s;  /* time spent at rest in the current rest spell */
     at_real init_acc_sum[3], init_gyr_sum[3], init_mag_sum[3];
+    at_real init_acc_ref[3]; /* first sample of the initial rest (shift for the variance) */
+    at_real init_acc_sq;     /* sum of |acc − init_acc_ref|² over the initial rest */
+    at_real onset_floor_m_s2; /* |a_w| below this looks still: 2× the rest's noise */
     unsigned init_count, init_mag_count;
     at_real init_elapsed_s;
     at_lp3 pre_acc, pre_gyr; /* the measurement pre-filter (prefilter_hz > 0) */
     at_orient orient;
     at_rest rest;
     at_real acc_w_prev[3]; /* a_w of the previous sample, for the trapezoidal rule */
-    at_real w_prev[3];     /* bias-corrected rate of the previous sample (AT_RATE_INSTANT) */
-    int have_w_prev;
-    at_real v_onset[3];    /* velocity integrated over the last ~0.1 s of a rest spell */
-    at_real bias_ckpt[2][3]; /* the bias 0–0.25 and 0.25–0.5 s ago, during a rest spell */
+    at_real w_prev[3];     /* bias-corrected rate of the previous sample */
+    at_real w_prev2[3];    /* and of the one before it (the Magnus step's quadratic fit) */
+    at_real dt_prev;       /* the spacing between those two */
+    int have_w_prev;       /* how many of w_prev, w_prev2 are valid: 0, 1 or 2 */
+    at_real v_onset[3];    /* velocity integrated since a_w last looked still, at rest */
+    at_real p_onset[3];    /* and the displacement over the same span */
+    at_real bias_live[3];    /* the rest estimate as it runs, during a rest spell */
+    at_real bias_ckpt[2][3]; /* bias_live 0–0.25 and 0.25–0.5 s ago; gyr_bias = [1] */
     at_real ckpt_timer_s;
     int was_at_rest;
 } at_fusion;

@@ -56,7 +56,12 @@ typedef enum at_side { AT_SIDE_RIGHT = 0, AT_SIDE_LEFT = 1 } at_side;
 /** Rotation update scheme. */
 typedef enum at_integrator {
     AT_INTEGRATOR_PAPER = 0,  /**< R' = R + R·S(ω)·dt, re-orthonormalised */
-    AT_INTEGRATOR_EXPMAP = 1  /**< exact exponential map of ω·dt (default) */
+    AT_INTEGRATOR_EXPMAP = 1, /**< exponential map of the rate integrated over the sample
+                                   (trapezoid of the end rates for instantaneous samples):
+                                   exact for a constant rate, 2nd order */
+    AT_INTEGRATOR_MAGNUS4 = 2 /**< exponential map of a 4th-order Magnus step: the rate
+                                   fitted through the last three samples, plus the coning
+                                   term a rotating rate axis needs (default) */
 } at_integrator;
 
 /** What a gyroscope sample stands for in time. */
@@ -206,7 +211,7 @@ typedef struct at_stats {
  *  build time against the real state; measured: float 1.7 KiB one-sensor / 2.8 KiB with
  *  two-sensor support, double 5.0 KiB with two-sensor support). */
 #if AT_USE_FLOAT
-#define AT_TRACKER_CORE_SIZE (AT_HAVE_TWO_SENSOR ? 3072u : 2048u)
+#define AT_TRACKER_CORE_SIZE (AT_HAVE_TWO_SENSOR ? 3328u : 2048u)
 #else
 #define AT_TRACKER_CORE_SIZE (AT_HAVE_TWO_SENSOR ? 6144u : 4096u)
 #endif
