@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "armtrack/armtrack.h"
 #include "armtrack/xbus.h"
 #include "../tools/sim.h"
 #include "test_util.h"
@@ -379,6 +380,119 @@ START_TEST(test_derivatives_fd)
 END_TEST
 
 /* ---------------------------------------------------------------- the sensor model */
+/* ---------------------------------------------------------------- free-model drift */
+/* With the sensor's errors off, the free model's position drift stays at the level of its
+ * integration scheme. Each pattern is sampled at 100 Hz as a recording carries it (ideal
+ * signals rounded to float32), run through the tracker's free model without the corrections
+ * noiseless data do not need (tilt and heading gains 0), and its sensor position,
+ * heading-aligned at t = 2.9 s, is compared with the truth 10 s and 60 s after the motion
+ * starts (t = 3 s). The scheme's own level on the same samples: eq. (1)'s trapezoid fed
+ * with the exact orientation, i.e. what the position integration alone costs. */
+static double drift_dist(const double a[3], const at_real b[3])
+{
+    return sqrt((a[0] - (double)b[0]) * (a[0] - (double)b[0]) +
+                (a[1] - (double)b[1]) * (a[1] - (double)b[1]) +
+                (a[2] - (double)b[2]) * (a[2] - (double)b[2]));
+}
+
+START_TEST(test_free_drift_noiseless)
+{
+    static at_tracker trk;
+    const sim_pattern pattern = (sim_pattern)_i;
+    const double h = 0.01;
+    const long k_align = 290, k_check[2] = {1300, 6300};
+    sim_body b;
+    sim_motion m;
+    sim_truth tr;
+    at_config c;
+    at_pose pose;
+    at_real A[9], R_lib[9], R_true0[9];
+    double p_lib0[3] = {0, 0, 0}, p_true0[3] = {0, 0, 0}, p_ref[3] = {0, 0, 0}, v_ref[3] = {0, 0, 0}, a_prev[3] = {0};
+    double e_lib[2] = {0, 0}, e_ref[2] = {0, 0};
+    sim_body_default(&b);
+    ck_assert_int_eq(sim_motion_init(&m, pattern, 70.0, 1, 0.0), 0);
+    at_config_default(&c);
+    c.model = AT_MODEL_FREE;
+    c.fusion.tilt_gain = 0;
+    c.fusion.mag_gain = 0;
+    ck_assert_int_eq(at_init(&trk, &c), AT_OK);
+    for (long k = 0; k <= k_check[1]; k++) {
+        at_sample smp;
+        double f[3], a_w[3];
+        truth_at(&b, &m, (double)k * h, &tr);
+        memset(&smp, 0, sizeof smp);
+        smp.fields = AT_FIELD_ACC | AT_FIELD_GYR | AT_FIELD_TIME_S;
+        smp.bid = AT_XBUS_BID_MASTER;
+        smp.device = 1;
+        smp.time_s = (double)k * h;
+        for (int i = 0; i < 3; i++) {
+            smp.acc_m_s2[i] = (at_real)(float)tr.acc[i];
+            smp.gyr_rad_s[i] = (at_real)(float)tr.gyr[i];
+            f[i] = (double)(float)tr.acc[i];
+        }
+        ck_assert_int_eq(at_feed_sample(&trk, &smp), AT_OK);
+        ck_assert_int_eq(at_step(&trk), AT_OK);
+        ck_assert_int_eq(at_get_pose(&trk, &pose), AT_OK);
+        /* the scheme's own level: a_w from the exact orientation, eq. (1) from rest at 2.9 s */
+        for (int i = 0; i < 3; i++) {
+            a_w[i] = 0;
+            for (int j = 0; j < 3; j++)
+                a_w[i] += (double)tr.R_WS[3 * i + j] * f[j];
+        }
+        a_w[2] -= (double)9.81f; /* |g| as the float32 samples carry it at rest */
+        if (k == k_align) {
+            at_q_to_m3(R_lib, pose.q_ws);
+            at_m3_copy(R_true0, tr.R_WS);
+            for (int i = 0; i < 3; i++) {
+                p_lib0[i] = (double)pose.sensor_m[i];
+                p_true0[i] = p_ref[i] = (double)tr.sensor[i];
+            }
+        } else if (k > k_align) {
+            for (int i = 0; i < 3; i++) {
+                double v_new = v_ref[i] + 0.5 * h * (a_prev[i] + a_w[i]);
+                p_ref[i] += 0.5 * h * (v_ref[i] + v_new);
+                v_ref[i] = v_new;
+            }
+        }
+        for (int i = 0; i < 3; i++)
+            a_prev[i] = a_w[i];
+        for (int n = 0; n < 2; n++) {
+            if (k != k_check[n])
+                continue;
+            /* heading of the free model's frame onto the truth's: A = R_true·R_libᵀ at 2.9 s */
+            at_real d[3], pa[3];
+            double pl[3];
+            at_m3_mul_nt(A, R_true0, R_lib);
+            for (int i = 0; i < 3; i++)
+                d[i] = (at_real)((double)pose.sensor_m[i] - p_lib0[i]);
+            at_m3_apply(pa, A, d);
+            for (int i = 0; i < 3; i++)
+                pl[i] = (double)pa[i] + p_true0[i];
+            e_lib[n] = drift_dist(pl, tr.sensor);
+            e_ref[n] = drift_dist(p_ref, tr.sensor);
+        }
+    }
+    fprintf(stderr, "free drift, noiseless %s: %.2f mm at 10 s, %.2f mm at 60 s "
+            "(the scheme with the exact orientation: %.2f mm, %.2f mm)\n",
+            sim_pattern_name(pattern), 1e3 * e_lib[0], 1e3 * e_lib[1], 1e3 * e_ref[0],
+            1e3 * e_ref[1]);
+#if AT_USE_FLOAT
+    /* float32 rounding of every orientation step (~6e-8 rad) random-walks the tilt:
+     * measured 0.3–0.9 mm at 10 s, 0.9–40 mm at 60 s */
+    ck_assert_double_lt(e_lib[0], 0.002);
+    ck_assert_double_lt(e_lib[1], 0.1);
+#else
+    for (int n = 0; n < 2; n++)
+        ck_assert_msg(e_lib[n] <= 2.0 * e_ref[n] + 1e-3,
+                      "%s: %g m against the scheme's %g m", sim_pattern_name(pattern),
+                      e_lib[n], e_ref[n]);
+    ck_assert_double_lt(e_lib[0], 0.002);
+    ck_assert_double_lt(e_lib[1], 0.01);
+#endif
+    sim_motion_free(&m);
+}
+END_TEST
+
 START_TEST(test_noise_statistics)
 {
     /* At rest: the mean of the gyro is its bias, the spread the white noise
@@ -773,6 +887,10 @@ static Suite *sim_suite(int have_tool)
     tcase_add_loop_test(tc, test_gyro_integrates, 0, n_trials);
     tcase_add_loop_test(tc, test_acc_integrates, 0, n_trials);
     tcase_add_loop_test(tc, test_derivatives_fd, 0, n_trials);
+    suite_add_tcase(s, tc);
+
+    tc = tcase_create("free_drift");
+    tcase_add_loop_test(tc, test_free_drift_noiseless, 0, SIM_PATTERN_STILL);
     suite_add_tcase(s, tc);
 
     tc = tcase_create("sensor_model");
