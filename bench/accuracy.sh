@@ -12,7 +12,8 @@
 #   OUT_DIR    keep recordings, estimates, JSON, SVG plots and accuracy.csv there
 #              (default: a temporary directory, removed at the end)
 # environment: PATTERNS, METHODS, SUBJECTS ("1 4"), DURATION (120), SEED_BASE (1) to narrow
-#   or vary a run; SVG=1 also writes a plot per trial (in OUT_DIR).
+#   or vary a run; SVG=1 also writes a plot per trial (in OUT_DIR); DUMP_ARGS: extra
+#   armtrack-dump options for every run (e.g. "--integrator expmap").
 # exit status: 0 bar passed, 1 bar failed (or a step failed), 2 missing tools / bad usage.
 set -u
 
@@ -23,6 +24,7 @@ METHODS=${METHODS:-"kinematic annealed chain"}
 SUBJECTS=${SUBJECTS:-"1 4"}
 DURATION=${DURATION:-120}
 SEED_BASE=${SEED_BASE:-1}
+DUMP_ARGS=${DUMP_ARGS:-}
 PAPER_PATTERNS="forearm arm-updown arm-leftright"
 BAR_M=0.03
 BAR_DRIFT=1.5
@@ -95,8 +97,9 @@ for P in $PATTERNS; do
             est=$base.$M.csv
             js=$base.$M.json
             st=ok
+            # shellcheck disable=SC2086 # DUMP_ARGS: extra armtrack-dump options, word-split
             "$DUMP" --file "$base.xbus" --method "$M" --upper-arm "$L1" --forearm "$L2" \
-                --output "$est" 2>"$base.$M.dump.err"
+                $DUMP_ARGS --output "$est" 2>"$base.$M.dump.err"
             drc=$?
             if [ "$drc" -eq 2 ] && grep -qi 'method' "$base.$M.dump.err"; then
                 st="method n/a"

@@ -73,6 +73,9 @@ static void usage(FILE *f)
             "  --seed N             annealer random seed\n"
             "  --gyro-timing instant|interval   a gyro sample is the rate at its instant\n"
             "                       (Xsens MT9/MTx, default) or the mean over its interval\n"
+            "  --integrator paper|expmap|magnus4   rotation update: the paper's R + R·S(w)dt,\n"
+            "                       the 2nd-order exponential map, or the 4th-order Magnus\n"
+            "                       step (default)\n"
             "  --help\n",
             prog);
 }
@@ -299,6 +302,16 @@ static int parse_args(int argc, char **argv, options *o)
                 o->cfg.fusion.gyr_timing = AT_RATE_INSTANT;
             else if (!strcmp(v, "interval"))
                 o->cfg.fusion.gyr_timing = AT_RATE_INTERVAL_MEAN;
+            else
+                BAD_VALUE();
+        } else if (!strcmp(a, "--integrator")) {
+            NEED_VALUE();
+            if (!strcmp(v, "paper"))
+                o->cfg.fusion.integrator = AT_INTEGRATOR_PAPER;
+            else if (!strcmp(v, "expmap"))
+                o->cfg.fusion.integrator = AT_INTEGRATOR_EXPMAP;
+            else if (!strcmp(v, "magnus4"))
+                o->cfg.fusion.integrator = AT_INTEGRATOR_MAGNUS4;
             else
                 BAD_VALUE();
         } else if (!strcmp(a, "--seed")) {
