@@ -716,7 +716,7 @@ void at_arm_step(at_arm *a, at_fusion *f, at_real dt, at_pose *pose)
     at_m3_column(in.y, in.R_wf, 1);
     /* The forearm's angular velocity in W is the sensor's, R_WS·ω_S. Taken from the fusion's
      * trapezoidal step rate, not from the difference of successive orientations: the filter
-     * differentiates ω×r once more, and the orientation's 4th-order (Magnus) step weights
+     * differentiates ω×r once more, and the orientation's Magnus step weights
      * the last three gyro samples (−1, 8, 5)/12, which raised the noise of that derivative
      * by 60 % (measured: gyro noise alone, forearm pattern, mean wrist error 2.00 → 2.16 cm).
      * A left arm is computed in the mirror image, where ω, a pseudovector, is −M·ω. */

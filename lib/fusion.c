@@ -16,11 +16,11 @@
 
 void at_fusion_settings_default(at_fusion_settings *s)
 {
-    /* exact for a constant rate over a sample, at the cost of one sin/cos; 4th order in the
-     * step with the Magnus terms (measured on noiseless simulated arm motion: the 2nd-order
+    /* exact for a constant rate over a sample, at the cost of one sin/cos; 3rd order in the
+     * step with the Magnus terms, 2nd without (measured on noiseless simulated arm motion: the 2nd-order
      * trapezoid's coning error alone drifted the free model 0.53–0.61 m in 60 s of whole-arm
      * left–right or random motion; the Magnus step 4.9–5.7 mm, the position scheme's level) */
-    s->integrator = AT_INTEGRATOR_MAGNUS4;
+    s->integrator = AT_INTEGRATOR_MAGNUS;
     /* Off: measured on BROAD it does not improve the orientation, and it delays the signal
      * (a 2nd-order Butterworth delays by √2/(2π·f_c) at low frequency: 22 ms at 10 Hz). */
     s->prefilter_hz = AT_R(0.0);
@@ -79,7 +79,7 @@ at_status at_fusion_check(const at_fusion_settings *s)
     if (s->gyr_timing != AT_RATE_INSTANT && s->gyr_timing != AT_RATE_INTERVAL_MEAN)
         return AT_ERR_BAD_ENUM;
     if (s->integrator != AT_INTEGRATOR_PAPER && s->integrator != AT_INTEGRATOR_EXPMAP &&
-        s->integrator != AT_INTEGRATOR_MAGNUS4)
+        s->integrator != AT_INTEGRATOR_MAGNUS)
         return AT_ERR_BAD_ENUM;
     const at_real v[] = {s->prefilter_hz, s->gravity_m_s2, s->init_rest_s, s->tilt_gain,
                          s->tilt_gate_m_s2, s->mag_gain, s->mag_gate, s->rest_gyr_rad_s,
@@ -287,66 +287,19 @@ static void init_rest_step(at_fusion *f, const at_real acc[3], const at_real gyr
     f->at_rest = 1;
 }
 
-/* The rotation over a sample as a mean rate: Exp(S(w_int·dt)) turns R from the previous
- * sample's orientation to this one's.
- *
- * AT_RATE_INSTANT: the rate is sampled at the instant (MT9/MTx analogue gyros, the
- * simulator). EXPMAP takes the mean of the two end rates, the trapezoidal rule, which
- * removes the half-sample lead that otherwise tilts R by ~0.4° in arm motion and leaks
- * gravity into a_w. MAGNUS4 fits a parabola through the last three rates (u = −1, 0, 1 over
- * the step [0, 1]) and takes the two-point Gauss–Legendre Magnus step
- *   Ω = h/2·(ω_a + ω_b) + (√3/12)·h²·(ω_a × ω_b),  ω_a,b = ω(1/2 ∓ √3/6),
- * 4th order in h (Iserles & Nørsett; the sign is that of R' = R·S(ω)). A rate axis that
- * turns (coning: several joints moving at once) makes the 2nd-order step's error secular,
- * and 1e-6 rad/s of tilt drift is already 0.35 m of position after 60 s. Samples unevenly
- * spaced (a gap) fall back to the straight line through the two end rates, whose Magnus
- * term is (h²/12)·(ω_0 × ω_1).
- *
- * AT_RATE_INTERVAL_MEAN: the sample's rate is the mean over the interval that ends with it
- * (sensors that integrate internally); measured on BROAD, using the mean of the two end
- * rates instead raised the mean inclination RMSE from 0.88° to 1.14°. MAGNUS4 adds the
- * classic coning correction of two successive angle increments, (1/12)·Δθ_{k−1} × Δθ_k. */
+/* The step's rates: the trapezoidal mean for w_step, the integrator's mean rate for the
+ * orientation (at_orient_step_rate), then the history moves on. */
 static void step_rate(at_fusion *f, const at_real w[3], at_real dt, at_real w_int[3])
 {
     const at_fusion_settings *s = &f->set;
-    const int magnus = s->integrator == AT_INTEGRATOR_MAGNUS4;
-    const int even = f->have_w_prev >= 1 && at_fabs(dt - f->dt_prev) <= AT_R(0.01) * dt;
-    at_real c[3];
     if (s->gyr_timing == AT_RATE_INSTANT && f->have_w_prev) {
         at_v3_add(f->w_step, w, f->w_prev);
         at_v3_scale(f->w_step, f->w_step, AT_R(0.5));
     } else {
         at_v3_copy(f->w_step, w);
     }
-    if (s->gyr_timing == AT_RATE_INTERVAL_MEAN || !f->have_w_prev) {
-        at_v3_copy(w_int, w);
-        if (magnus && f->have_w_prev && s->gyr_timing == AT_RATE_INTERVAL_MEAN && even) {
-            at_v3_cross(c, f->w_prev, w);
-            at_v3_axpy(w_int, f->dt_prev / AT_R(12.0), c);
-        }
-    } else if (magnus && f->have_w_prev >= 2 && even) {
-        /* Lagrange weights of the parabola through (−1, w_prev2), (0, w_prev), (1, w) */
-        const at_real u[2] = {AT_R(0.5) - AT_R(0.28867513459481287),
-                              AT_R(0.5) + AT_R(0.28867513459481287)};
-        at_real g[2][3];
-        for (int j = 0; j < 2; j++) {
-            at_real lm = AT_R(0.5) * u[j] * (u[j] - AT_R(1.0));
-            at_real l0 = AT_R(1.0) - u[j] * u[j];
-            at_real l1 = AT_R(0.5) * u[j] * (u[j] + AT_R(1.0));
-            for (int i = 0; i < 3; i++)
-                g[j][i] = lm * f->w_prev2[i] + l0 * f->w_prev[i] + l1 * w[i];
-        }
-        at_v3_add(w_int, g[0], g[1]);
-        at_v3_scale(w_int, w_int, AT_R(0.5));
-        at_v3_cross(c, g[0], g[1]);
-        at_v3_axpy(w_int, AT_R(0.14433756729740643) * dt, c); /* √3/12 */
-    } else {
-        at_v3_copy(w_int, f->w_step);
-        if (magnus) {
-            at_v3_cross(c, f->w_prev, w);
-            at_v3_axpy(w_int, dt / AT_R(12.0), c);
-        }
-    }
+    at_orient_step_rate(w_int, w, f->w_prev, f->w_prev2, f->have_w_prev, dt, f->dt_prev,
+                        s->gyr_timing, s->integrator);
     at_v3_copy(f->w_prev2, f->w_prev);
     at_v3_copy(f->w_prev, w);
     f->dt_prev = dt;

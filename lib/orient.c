@@ -25,6 +25,69 @@ void at_orient_rotate(at_real R[9], const at_real w_rad_s[3], at_real dt_s, at_i
     at_m3_orthonormalize(R);
 }
 
+/* The rotation over a sample as a mean rate: Exp(S(w_int·dt)) turns R from the previous
+ * sample's orientation to this one's.
+ *
+ * AT_RATE_INSTANT: the rate is sampled at the instant (MT9/MTx analogue gyros, the
+ * simulator). EXPMAP takes the mean of the two end rates, the trapezoidal rule, which
+ * removes the half-sample lead that otherwise tilts R by ~0.4° in arm motion and leaks
+ * gravity into a_w. MAGNUS fits a parabola through the last three rates (u = −1, 0, 1 over
+ * the step [0, 1]) and takes the two-point Gauss–Legendre Magnus step
+ *   Ω = h/2·(ω_a + ω_b) + (√3/12)·h²·(ω_a × ω_b),  ω_a,b = ω(1/2 ∓ √3/6),
+ * a 4th-order step for exact rates (Iserles & Nørsett; the sign is that of R' = R·S(ω));
+ * the causal parabola's interpolation error makes the whole scheme 3rd order (halving the
+ * step divides the error by 8.6 on a coning motion, test_orient). A rate axis that
+ * turns (coning: several joints moving at once) makes the 2nd-order step's error secular,
+ * and 1e-6 rad/s of tilt drift is already 0.35 m of position after 60 s. Samples unevenly
+ * spaced (a gap) fall back to the straight line through the two end rates, whose Magnus
+ * term is (h²/12)·(ω_0 × ω_1).
+ *
+ * AT_RATE_INTERVAL_MEAN: the sample's rate is the mean over the interval that ends with it
+ * (sensors that integrate internally); measured on BROAD, using the mean of the two end
+ * rates instead raised the mean inclination RMSE from 0.88° to 1.14°. MAGNUS adds the
+ * classic coning correction of two successive angle increments, (1/12)·Δθ_{k−1} × Δθ_k. */
+void at_orient_step_rate(at_real w_int[3], const at_real w[3], const at_real w1[3],
+                         const at_real w2[3], int n_prev, at_real dt, at_real dt1,
+                         at_rate_timing timing, at_integrator integ)
+{
+    const int magnus = integ == AT_INTEGRATOR_MAGNUS;
+    const int even = n_prev >= 1 && at_fabs(dt - dt1) <= AT_R(0.01) * dt;
+    at_real c[3];
+    if (timing == AT_RATE_INTERVAL_MEAN || n_prev < 1) {
+        at_v3_copy(w_int, w);
+        if (magnus && n_prev >= 1 && timing == AT_RATE_INTERVAL_MEAN && even) {
+            /* (1/12)·Δθ_{k−1} × Δθ_k, as a rate over this step */
+            at_v3_cross(c, w1, w);
+            at_v3_axpy(w_int, dt1 / AT_R(12.0), c);
+        }
+    } else if (magnus && n_prev >= 2 && even) {
+        /* Lagrange weights of the parabola through (−1, w2), (0, w1), (1, w) at the two
+         * Gauss points u = 1/2 ∓ √3/6 of the step [0, 1] */
+        const at_real u[2] = {AT_R(0.5) - AT_R(0.28867513459481287),
+                              AT_R(0.5) + AT_R(0.28867513459481287)};
+        at_real g[2][3];
+        for (int j = 0; j < 2; j++) {
+            at_real lm = AT_R(0.5) * u[j] * (u[j] - AT_R(1.0));
+            at_real l0 = AT_R(1.0) - u[j] * u[j];
+            at_real l1 = AT_R(0.5) * u[j] * (u[j] + AT_R(1.0));
+            for (int i = 0; i < 3; i++)
+                g[j][i] = lm * w2[i] + l0 * w1[i] + l1 * w[i];
+        }
+        at_v3_add(w_int, g[0], g[1]);
+        at_v3_scale(w_int, w_int, AT_R(0.5));
+        at_v3_cross(c, g[0], g[1]);
+        at_v3_axpy(w_int, AT_R(0.14433756729740643) * dt, c); /* √3/12 */
+    } else {
+        /* the trapezoid of the end rates; with MAGNUS the straight line's Magnus term */
+        at_v3_add(w_int, w, w1);
+        at_v3_scale(w_int, w_int, AT_R(0.5));
+        if (magnus) {
+            at_v3_cross(c, w1, w);
+            at_v3_axpy(w_int, dt / AT_R(12.0), c);
+        }
+    }
+}
+
 void at_orient_align(at_real R[9], const at_real a[3], const at_real b[3])
 {
     at_real ua[3], ub[3], ax[3], q[4];

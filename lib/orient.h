@@ -34,6 +34,15 @@ typedef struct at_orient {
  * R ← R + R·S(ω)·dt followed by re-orthonormalisation (AT_INTEGRATOR_PAPER: first order,
  * its rotation-angle error per step is O((|ω|dt)³)/3 after the re-orthonormalisation). */
 void at_orient_rotate(at_real R[9], const at_real w_rad_s[3], at_real dt_s, at_integrator integ);
+/* The rotation over one sample as a mean rate w_int: Exp(S(w_int·dt)) turns the previous
+ * sample's orientation into this one's, dt after it. Bias-corrected rates: w of this
+ * sample (time t), w1 of the previous one (t − dt), w2 of the one before (t − dt − dt1);
+ * n_prev: how many of w1, w2 are valid (0, 1, 2). AT_INTEGRATOR_PAPER and _EXPMAP: the trapezoid of the
+ * end rates (instantaneous samples) or w (interval means); _MAGNUS: the two-point Magnus
+ * step on a parabola through w2, w1, w (see orient.c). */
+void at_orient_step_rate(at_real w_int[3], const at_real w[3], const at_real w1[3],
+                         const at_real w2[3], int n_prev, at_real dt, at_real dt1,
+                         at_rate_timing timing, at_integrator integ);
 /* The smallest rotation taking the direction of a to the direction of b (both non-zero). */
 void at_orient_align(at_real R[9], const at_real a[3], const at_real b[3]);
 /* Attitude from a specific force f_b measured at rest: the rotation R with R·f_b along +z

@@ -272,20 +272,26 @@ START_TEST(drift_noiseless_translation)
 {
     /* The whole sensor sways sideways (no rotation), P = 0.2 m, 0.5 Hz, from rest, 100 Hz,
      * free model, no rest after the start.
-     * Tilt off: the gyro-only attitude is exact, the integration scheme's own error is
-     * bounded (~3e-5 m, test_integrate); what remains is the zero-velocity update holding
-     * v = 0 while the motion starts slowly (a ≈ 0.75·Pω²·(ωt)²) until the rest ends, at the
-     * latest when |a| reaches 3·0.15 m/s², t = 0.175 s: the velocity lost is at most
-     * ∫a dt = 0.25·P·ω⁴·t³ = 0.026 m/s, so the error is below 0.26 m at 10 s, 1.6 m at 60 s.
+     * Tilt off: the gyro-only attitude is exact and the zero-velocity update hands over the
+     * velocity and displacement of the slow start it held at zero (the rest ends only once
+     * |a| exceeds its thresholds, up to t = 0.175 s in; before that hand-over this test
+     * measured 0.26 m at 10 s). What remains is the integration scheme's own error (below
+     * 3.3e-5 m, test_integrate) and rounding: measured 2e-12 / 6e-11 m at 10 / 60 s in
+     * double, 0.8 mm / 29 mm in float (the attitude's float rounding leaks gravity).
      * Tilt on: the tilt filter also leaks part of the sway into the attitude (its start-up
-     * transient, ~(f_c/f)²·Pω²/2 ≈ 0.02 m/s² for ~τ = 3 s), integrating to a further
-     * velocity error of a few cm/s. Both are the price of free dead reckoning; rests and the
-     * arm model bound them in use. */
+     * transient, ~(f_c/f)²·Pω²/2 ≈ 0.02 m/s² for ~τ = 3 s), integrating to a velocity
+     * error of a few cm/s. That is the price of free dead reckoning with the tilt
+     * correction on; rests and the arm model bound it in use. */
     double e10 = 0, e60 = 0;
     sway_errors(0.0, &e10, &e60);
     fprintf(stderr, "drift_noiseless_translation, tilt off: %.3g m at 10 s, %.3g m at 60 s\n", e10, e60);
-    ck_assert_double_lt(e10, 0.26);
-    ck_assert_double_lt(e60, 1.6);
+#if AT_USE_FLOAT
+    ck_assert_double_lt(e10, 0.005);
+    ck_assert_double_lt(e60, 0.1);
+#else
+    ck_assert_double_lt(e10, 1e-4);
+    ck_assert_double_lt(e60, 1e-3);
+#endif
     sway_errors(1.0 / 3.0, &e10, &e60);
     fprintf(stderr, "drift_noiseless_translation, tilt on: %.3g m at 10 s, %.3g m at 60 s\n", e10, e60);
     ck_assert_double_lt(e10, 0.5);

@@ -1,6 +1,7 @@
 /* Orientation: rotation update (paper vs exponential map), attitude from gravity, tilt and
  * heading corrections. Expected rotations are built here from Rodrigues' formula. */
 #include <math.h>
+#include <stdio.h>
 
 #include "math3.h"
 #include "orient.h"
@@ -218,11 +219,169 @@ START_TEST(mag_heading_and_rejection)
 }
 END_TEST
 
+/* ------------------------------------------------------------- the step's mean rate */
+/* Coning: R(t) = Rz(Ωt)·Rx(β)·Rz(−Ωt), the sensor's x–y plane wobbling about z. Ṙ = Ω·S(z)·R −
+ * Ω·R·S(z), so the body rate is exactly ω_b = Ω·(Rᵀz − z): its axis turns all the time, which
+ * is what makes a 2nd-order step drift. */
+static void coning(double t, double Om, double beta, double R[9], double w_b[3])
+{
+    double c = cos(Om * t), s = sin(Om * t), cb = cos(beta), sb = sin(beta);
+    double A[9] = {c, -s, 0, s, c, 0, 0, 0, 1}, B[9] = {1, 0, 0, 0, cb, -sb, 0, sb, cb};
+    double AB[9];
+    for (int r = 0; r < 3; r++)
+        for (int k = 0; k < 3; k++) {
+            AB[3 * r + k] = 0;
+            for (int j = 0; j < 3; j++)
+                AB[3 * r + k] += A[3 * r + j] * B[3 * j + k];
+        }
+    for (int r = 0; r < 3; r++)
+        for (int k = 0; k < 3; k++) {
+            R[3 * r + k] = 0;
+            for (int j = 0; j < 3; j++)
+                R[3 * r + k] += AB[3 * r + j] * A[3 * k + j]; /* ·Aᵀ */
+        }
+    for (int i = 0; i < 3; i++)
+        w_b[i] = Om * (R[3 * 2 + i] - (i == 2 ? 1.0 : 0.0)); /* Rᵀz is R's third row */
+}
+
+/* Integrates coning for T s at step h from the exact R(0); returns the final angle error. */
+static double coning_error(at_integrator integ, at_rate_timing timing, double h, double T)
+{
+    const double Om = 2.0, beta = 0.3;
+    double Rt[9], wb[3];
+    at_real R[9], w[3], w1[3] = {0, 0, 0}, w2[3] = {0, 0, 0}, wi[3];
+    coning(0.0, Om, beta, Rt, wb);
+    for (int i = 0; i < 9; i++)
+        R[i] = (at_real)Rt[i];
+    long n = lround(T / h);
+    for (long k = 1; k <= n; k++) {
+        if (timing == AT_RATE_INSTANT) {
+            coning((double)k * h, Om, beta, Rt, wb);
+        } else {
+            /* an integrating gyro: the mean rate over the interval (Simpson, 16 panels) */
+            double acc[3] = {0, 0, 0}, Rs[9], ws[3];
+            for (int j = 0; j <= 16; j++) {
+                double wt = (j == 0 || j == 16) ? 1.0 : (j % 2 ? 4.0 : 2.0);
+                coning(((double)(k - 1) + j / 16.0) * h, Om, beta, Rs, ws);
+                for (int i = 0; i < 3; i++)
+                    acc[i] += wt * ws[i] / 48.0;
+            }
+            for (int i = 0; i < 3; i++)
+                wb[i] = acc[i];
+        }
+        for (int i = 0; i < 3; i++)
+            w[i] = (at_real)wb[i];
+        if (k == 1 && timing == AT_RATE_INSTANT) {
+            double R0[9], w0[3];
+            coning(0.0, Om, beta, R0, w0);
+            for (int i = 0; i < 3; i++)
+                w1[i] = (at_real)w0[i];
+        }
+        int n_prev = timing == AT_RATE_INSTANT ? (k == 1 ? 1 : 2) : (k == 1 ? 0 : 2);
+        at_orient_step_rate(wi, w, w1, w2, n_prev, (at_real)h, (at_real)h, timing, integ);
+        at_orient_rotate(R, wi, (at_real)h, AT_INTEGRATOR_EXPMAP);
+        at_v3_copy(w2, w1);
+        at_v3_copy(w1, w);
+    }
+    coning((double)n * h, Om, beta, Rt, wb);
+    /* the angle of M = Rᵀ·Rt from its skew part (robust to small errors of orthonormality
+     * in float builds, exact enough for angles far below 1 rad) */
+    double M[9];
+    for (int r = 0; r < 3; r++)
+        for (int k = 0; k < 3; k++) {
+            M[3 * r + k] = 0;
+            for (int j = 0; j < 3; j++)
+                M[3 * r + k] += (double)R[3 * j + r] * Rt[3 * j + k];
+        }
+    double v[3] = {M[7] - M[5], M[2] - M[6], M[3] - M[1]};
+    return 0.5 * sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+}
+
+START_TEST(magnus_step_order_on_coning)
+{
+    /* Ω = 2 rad/s, β = 0.3 rad for 60 s. The trapezoid + exponential map is 2nd order and
+     * drifts secularly: halving the step cuts its error by 4. The Magnus step is 4th order
+     * for exact rates, but the rates at its Gauss points come from a parabola through the
+     * last three samples, so the whole is 3rd order: a factor of 8. Measured values are
+     * printed for the notes. */
+    double e2 = coning_error(AT_INTEGRATOR_EXPMAP, AT_RATE_INSTANT, 0.01, 60.0);
+    double e2h = coning_error(AT_INTEGRATOR_EXPMAP, AT_RATE_INSTANT, 0.005, 60.0);
+    double e4 = coning_error(AT_INTEGRATOR_MAGNUS, AT_RATE_INSTANT, 0.01, 60.0);
+    double e4h = coning_error(AT_INTEGRATOR_MAGNUS, AT_RATE_INSTANT, 0.02, 60.0);
+    fprintf(stderr, "coning 60 s, instantaneous samples: expmap %.3g rad (h/2: %.3g), "
+            "magnus %.3g rad (2h: %.3g)\n", e2, e2h, e4, e4h);
+#if !AT_USE_FLOAT
+    ck_assert_double_gt(e2 / e2h, 3.5);
+    ck_assert_double_lt(e2 / e2h, 4.5);
+    ck_assert_double_gt(e4h / e4, 7.0);
+    ck_assert_double_lt(e4h / e4, 10.0);
+    ck_assert_double_lt(e4, 1e-3 * e2);
+#else
+    ck_assert_double_lt(e4, 0.1 * e2); /* float rounding (~1e-7 rad per step) dominates */
+#endif
+    /* integrating gyros: the coning correction of successive increments */
+    double i2 = coning_error(AT_INTEGRATOR_EXPMAP, AT_RATE_INTERVAL_MEAN, 0.01, 60.0);
+    double i4 = coning_error(AT_INTEGRATOR_MAGNUS, AT_RATE_INTERVAL_MEAN, 0.01, 60.0);
+    fprintf(stderr, "coning 60 s, interval means: expmap %.3g rad, magnus %.3g rad\n", i2, i4);
+    ck_assert_double_lt(i4, 0.1 * i2);
+}
+END_TEST
+
+START_TEST(step_rate_special_cases)
+{
+    const at_real w[3] = {(at_real)0.3, (at_real)-1.2, (at_real)0.7};
+    const at_real w1[3] = {(at_real)0.1, (at_real)0.4, (at_real)-0.2};
+    const at_real w2[3] = {(at_real)-0.5, (at_real)0.2, (at_real)0.9};
+    const at_real h = (at_real)0.01;
+    at_real out[3], c[3];
+    /* a constant rate: every scheme gives it back */
+    at_orient_step_rate(out, w, w, w, 2, h, h, AT_RATE_INSTANT, AT_INTEGRATOR_MAGNUS);
+    for (int i = 0; i < 3; i++)
+        ck_assert_double_eq_tol(out[i], w[i], TOL);
+    /* no history: the sample itself */
+    at_orient_step_rate(out, w, w1, w2, 0, h, h, AT_RATE_INSTANT, AT_INTEGRATOR_MAGNUS);
+    for (int i = 0; i < 3; i++)
+        ck_assert_double_eq_tol(out[i], w[i], TOL);
+    /* EXPMAP: the trapezoid, whatever the history */
+    at_orient_step_rate(out, w, w1, w2, 2, h, h, AT_RATE_INSTANT, AT_INTEGRATOR_EXPMAP);
+    for (int i = 0; i < 3; i++)
+        ck_assert_double_eq_tol(out[i], 0.5 * ((double)w[i] + (double)w1[i]), TOL);
+    /* a gap (the previous spacing differs): the straight line and its Magnus term,
+     * (w1 + w)/2 + (h/12)·(w1 × w) */
+    at_orient_step_rate(out, w, w1, w2, 2, h, 3 * h, AT_RATE_INSTANT, AT_INTEGRATOR_MAGNUS);
+    at_v3_cross(c, w1, w);
+    for (int i = 0; i < 3; i++)
+        ck_assert_double_eq_tol(out[i], 0.5 * ((double)w[i] + (double)w1[i]) +
+                                            (double)h / 12 * (double)c[i], TOL);
+    /* interval means: the sample plus (h/12)·(w1 × w), none after a gap */
+    at_orient_step_rate(out, w, w1, w2, 1, h, h, AT_RATE_INTERVAL_MEAN, AT_INTEGRATOR_MAGNUS);
+    for (int i = 0; i < 3; i++)
+        ck_assert_double_eq_tol(out[i], (double)w[i] + (double)h / 12 * (double)c[i], TOL);
+    at_orient_step_rate(out, w, w1, w2, 1, h, 2 * h, AT_RATE_INTERVAL_MEAN,
+                        AT_INTEGRATOR_MAGNUS);
+    for (int i = 0; i < 3; i++)
+        ck_assert_double_eq_tol(out[i], w[i], TOL);
+    /* the parabola's mean over the step is the 3rd-order Adams–Moulton rule
+     * (5·w + 8·w1 − w2)/12 along a single axis (no coning term) */
+    {
+        const at_real a[3] = {0, 0, (at_real)0.9}, a1[3] = {0, 0, (at_real)0.4},
+                      a2[3] = {0, 0, (at_real)-0.3};
+        at_orient_step_rate(out, a, a1, a2, 2, h, h, AT_RATE_INSTANT, AT_INTEGRATOR_MAGNUS);
+        ck_assert_double_eq_tol(out[2], (5 * 0.9 + 8 * 0.4 + 0.3) / 12, TOL);
+        ck_assert_double_eq_tol(out[0], 0.0, TOL);
+    }
+}
+END_TEST
+
 static Suite *orient_suite(void)
 {
     Suite *s = suite_create("orient");
     TCase *tc = tcase_create("expmap");
     tcase_add_loop_test(tc, expmap_exact_for_constant_rate, 0, (int)(sizeof rates / sizeof rates[0]));
+    suite_add_tcase(s, tc);
+    tc = tcase_create("step_rate");
+    tcase_add_test(tc, magnus_step_order_on_coning);
+    tcase_add_test(tc, step_rate_special_cases);
     suite_add_tcase(s, tc);
     tc = tcase_create("paper_scheme");
     tcase_add_test(tc, paper_scheme_error);

@@ -73,9 +73,9 @@ static void usage(FILE *f)
             "  --seed N             annealer random seed\n"
             "  --gyro-timing instant|interval   a gyro sample is the rate at its instant\n"
             "                       (Xsens MT9/MTx, default) or the mean over its interval\n"
-            "  --integrator paper|expmap|magnus4   rotation update: the paper's R + R·S(w)dt,\n"
-            "                       the 2nd-order exponential map, or the 4th-order Magnus\n"
-            "                       step (default)\n"
+            "  --integrator paper|expmap|magnus   rotation update: the paper's R + R·S(w)dt,\n"
+            "                       the 2nd-order exponential map, or the 3rd-order Magnus\n"
+            "                       step on the last three samples (default)\n"
             "  --help\n",
             prog);
 }
@@ -310,8 +310,8 @@ static int parse_args(int argc, char **argv, options *o)
                 o->cfg.fusion.integrator = AT_INTEGRATOR_PAPER;
             else if (!strcmp(v, "expmap"))
                 o->cfg.fusion.integrator = AT_INTEGRATOR_EXPMAP;
-            else if (!strcmp(v, "magnus4"))
-                o->cfg.fusion.integrator = AT_INTEGRATOR_MAGNUS4;
+            else if (!strcmp(v, "magnus"))
+                o->cfg.fusion.integrator = AT_INTEGRATOR_MAGNUS;
             else
                 BAD_VALUE();
         } else if (!strcmp(a, "--seed")) {

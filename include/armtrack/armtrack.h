@@ -59,9 +59,10 @@ typedef enum at_integrator {
     AT_INTEGRATOR_EXPMAP = 1, /**< exponential map of the rate integrated over the sample
                                    (trapezoid of the end rates for instantaneous samples):
                                    exact for a constant rate, 2nd order */
-    AT_INTEGRATOR_MAGNUS4 = 2 /**< exponential map of a 4th-order Magnus step: the rate
-                                   fitted through the last three samples, plus the coning
-                                   term a rotating rate axis needs (default) */
+    AT_INTEGRATOR_MAGNUS = 2  /**< exponential map of the two-point (4th-order) Magnus step
+                                   on a parabola through the last three rates, with the
+                                   coning term a turning rate axis needs: 3rd order overall
+                                   (default) */
 } at_integrator;
 
 /** What a gyroscope sample stands for in time. */
