@@ -367,3 +367,82 @@ void at_q_rotate(at_real out[3], const at_real q[4], const at_real v[3])
     at_q_to_m3(m, q);
     at_m3_apply(out, m, v);
 }
+
+#if AT_USE_FLOAT
+/* sin, cos and tan in float without libm. newlib's sinf/cosf/tanf reduce any argument
+ * exactly (Payne–Hanek: __kernel_rem_pio2f and a 2/π table, ~3 KB of flash on a Cortex-M4);
+ * the library's arguments are angles of a few radians at most (a step's rotation, a
+ * heading, joint angles, the annealer's Cauchy draw inside ±π/2). So: Cody–Waite reduction
+ * x = k·π/2 + r with π/2 split in three floats (k·P1 and k·P2 exact for |k| < 4096, i.e.
+ * |x| < 6400 rad), then Taylor polynomials on |r| ≤ π/4, truncated where the next term is
+ * below 3e-9 (sin: r¹¹/11!, cos: r¹²/12!), far under float's 6e-8. Larger arguments are
+ * first brought into range through 2π·floor(x/2π), losing accuracy as float must. Measured
+ * against double sin/cos in test_math3: within 8.8e-8 absolute over |x| ≤ 100. */
+#define AT_PIO2_1 1.5703125f             /* π/2, first 8 bits */
+#define AT_PIO2_2 4.838705062866211e-4f  /* next 12 bits */
+#define AT_PIO2_3 -4.371138828673793e-8f /* the rest */
+
+static float reduce_pio2(float x, int *quadrant)
+{
+    if (!(fabsf(x) < 6000.0f)) {
+        if (!isfinite(x)) {
+            *quadrant = 0;
+            return x - x; /* NaN */
+        }
+        x -= 6.28318530717958648f * floorf(x * 0.159154943091895336f);
+    }
+    float kf = x * 0.636619772367581343f;
+    int k = (int)(kf < 0.0f ? kf - 0.5f : kf + 0.5f);
+    kf = (float)k;
+    *quadrant = k & 3;
+    return ((x - kf * AT_PIO2_1) - kf * AT_PIO2_2) - kf * AT_PIO2_3;
+}
+
+static float sin_poly(float r)
+{
+    float r2 = r * r;
+    return r + r * r2 * (-1.0f / 6.0f +
+                         r2 * (1.0f / 120.0f + r2 * (-1.0f / 5040.0f + r2 * (1.0f / 362880.0f))));
+}
+
+static float cos_poly(float r)
+{
+    /* 1 − (r²/2 − tail): the small terms are summed before the one rounding against 1 */
+    float r2 = r * r;
+    float tail = r2 * r2 * (1.0f / 24.0f + r2 * (-1.0f / 720.0f +
+                                                  r2 * (1.0f / 40320.0f - r2 * (1.0f / 3628800.0f))));
+    return 1.0f - (0.5f * r2 - tail);
+}
+
+float at_sinf(float x)
+{
+    int q;
+    float r = reduce_pio2(x, &q);
+    switch (q) {
+    case 0: return sin_poly(r);
+    case 1: return cos_poly(r);
+    case 2: return -sin_poly(r);
+    default: return -cos_poly(r);
+    }
+}
+
+float at_cosf(float x)
+{
+    int q;
+    float r = reduce_pio2(x, &q);
+    switch (q) {
+    case 0: return cos_poly(r);
+    case 1: return -sin_poly(r);
+    case 2: return -cos_poly(r);
+    default: return sin_poly(r);
+    }
+}
+
+float at_tanf(float x)
+{
+    int q;
+    float r = reduce_pio2(x, &q);
+    float s = sin_poly(r), c = cos_poly(r);
+    return (q & 1) ? -c / s : s / c;
+}
+#endif

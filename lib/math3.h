@@ -10,9 +10,11 @@
 #if AT_USE_FLOAT
 #define AT_R(x) ((float)(x))
 #define at_sqrt sqrtf
-#define at_sin sinf
-#define at_cos cosf
-#define at_tan tanf
+/* sin/cos/tan of our own in float builds: see math3.c (libm's large-argument reduction is
+ * 3 KB of a Cortex-M firmware) */
+#define at_sin at_sinf
+#define at_cos at_cosf
+#define at_tan at_tanf
 #define at_atan2 atan2f
 #define at_asin asinf
 #define at_acos acosf
@@ -33,6 +35,12 @@
 #define at_exp exp
 #define at_log log
 #define AT_EPS 1e-12
+#endif
+
+#if AT_USE_FLOAT
+float at_sinf(float x);
+float at_cosf(float x);
+float at_tanf(float x);
 #endif
 
 #define AT_PI AT_R(3.14159265358979323846)

@@ -1,6 +1,7 @@
 /* math3: the small linear algebra everything else stands on. Expected values are worked
  * by hand (elementary rotations of basis vectors, known quaternion products). */
 #include <math.h>
+#include <stdio.h>
 
 #include "math3.h"
 #include "test_util.h"
@@ -130,6 +131,49 @@ START_TEST(cross_skew_and_small_rotvec)
 }
 END_TEST
 
+/* The trigonometry the library uses (its own in float builds, libm's in double builds)
+ * against double libm: absolute error on a fine grid over ±100 rad, at the quadrant
+ * boundaries, far out (reduced through 2π first), and NaN/Inf in → NaN out. */
+START_TEST(trigonometry_matches_libm)
+{
+    double worst_s = 0, worst_c = 0, worst_t = 0;
+    for (int i = -200000; i <= 200000; i++) {
+        at_real x = (at_real)(i * 5e-4); /* 0.0005 rad steps, ±100 rad */
+        double xd = (double)x;
+        double es = fabs((double)at_sin(x) - sin(xd));
+        double ec = fabs((double)at_cos(x) - cos(xd));
+        worst_s = es > worst_s ? es : worst_s;
+        worst_c = ec > worst_c ? ec : worst_c;
+        if (fabs(cos(xd)) > 0.1) { /* tan relative, away from its poles */
+            double et = fabs((double)at_tan(x) - tan(xd)) / (1.0 + fabs(tan(xd)));
+            worst_t = et > worst_t ? et : worst_t;
+        }
+    }
+    fprintf(stderr, "trigonometry over +-100 rad: sin %.2g, cos %.2g, tan %.2g (relative)\n",
+            worst_s, worst_c, worst_t);
+#if AT_USE_FLOAT
+    ck_assert_double_lt(worst_s, 2.5e-7);
+    ck_assert_double_lt(worst_c, 2.5e-7);
+    ck_assert_double_lt(worst_t, 5e-7);
+#else
+    ck_assert_double_lt(worst_s, 1e-15);
+    ck_assert_double_lt(worst_c, 1e-15);
+    ck_assert_double_lt(worst_t, 1e-15);
+#endif
+    static const double pts[] = {0.0, 1e-30, 0.785398163, 1.570796327, 3.141592654, -4.71238898,
+                                 1e4, -123456.7};
+    for (unsigned k = 0; k < sizeof pts / sizeof pts[0]; k++) {
+        at_real x = (at_real)pts[k];
+        double xd = (double)x, tol = fabs(xd) > 6000 ? 1e-2 : 3e-7;
+        ck_assert_double_eq_tol((double)at_sin(x), sin(xd), AT_USE_FLOAT ? tol : 1e-15);
+        ck_assert_double_eq_tol((double)at_cos(x), cos(xd), AT_USE_FLOAT ? tol : 1e-15);
+    }
+    ck_assert(isnan((double)at_sin((at_real)NAN)));
+    ck_assert(isnan((double)at_cos((at_real)INFINITY)));
+    ck_assert(isnan((double)at_tan((at_real)-INFINITY)));
+}
+END_TEST
+
 static Suite *math3_suite(void)
 {
     Suite *s = suite_create("math3");
@@ -140,6 +184,7 @@ static Suite *math3_suite(void)
     tcase_add_test(tc, quaternion_product_composes_rotations);
     tcase_add_test(tc, orthonormalize_repairs_drift);
     tcase_add_test(tc, cross_skew_and_small_rotvec);
+    tcase_add_test(tc, trigonometry_matches_libm);
     suite_add_tcase(s, tc);
     return s;
 }
