@@ -720,10 +720,12 @@ void at_arm_step(at_arm *a, at_fusion *f, at_real dt, at_pose *pose)
      * the last three gyro samples (−1, 8, 5)/12, which raised the noise of that derivative
      * by 60 % (measured: gyro noise alone, forearm pattern, mean wrist error 2.00 → 2.16 cm).
      * A left arm is computed in the mirror image, where ω, a pseudovector, is −M·ω. */
-    at_m3_apply(in.omega, f->R_ws, f->w_step);
-    if (left) {
-        in.omega[0] = -in.omega[0];
-        in.omega[2] = -in.omega[2];
+    {
+        at_real w_w[3];
+        at_m3_apply(w_w, f->R_ws, f->w_step);
+        in.omega[0] = left ? -w_w[0] : w_w[0];
+        in.omega[1] = w_w[1];
+        in.omega[2] = left ? -w_w[2] : w_w[2];
     }
 
     arm_out out;
