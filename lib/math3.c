@@ -1,6 +1,8 @@
 /* Small fixed-size linear algebra shared by every module (see math3.h). */
 #include "math3.h"
 
+#include <string.h>
+
 void at_v3_set(at_real v[3], at_real x, at_real y, at_real z)
 {
     v[0] = x;
@@ -97,7 +99,7 @@ void at_m3_mul(at_real out[9], const at_real a[9], const at_real b[9])
     for (int i = 0; i < 3; i++)
         for (int j = 0; j < 3; j++)
             r[3 * i + j] = a[3 * i] * b[j] + a[3 * i + 1] * b[3 + j] + a[3 * i + 2] * b[6 + j];
-    at_m3_copy(out, r);
+    memcpy(out, r, sizeof r); /* r is local: out may alias a or b */
 }
 
 void at_m3_mul_tn(at_real out[9], const at_real a[9], const at_real b[9])
@@ -106,7 +108,7 @@ void at_m3_mul_tn(at_real out[9], const at_real a[9], const at_real b[9])
     for (int i = 0; i < 3; i++)
         for (int j = 0; j < 3; j++)
             r[3 * i + j] = a[i] * b[j] + a[3 + i] * b[3 + j] + a[6 + i] * b[6 + j];
-    at_m3_copy(out, r);
+    memcpy(out, r, sizeof r); /* r is local: out may alias a or b */
 }
 
 void at_m3_mul_nt(at_real out[9], const at_real a[9], const at_real b[9])
@@ -116,7 +118,7 @@ void at_m3_mul_nt(at_real out[9], const at_real a[9], const at_real b[9])
         for (int j = 0; j < 3; j++)
             r[3 * i + j] = a[3 * i] * b[3 * j] + a[3 * i + 1] * b[3 * j + 1] +
                            a[3 * i + 2] * b[3 * j + 2];
-    at_m3_copy(out, r);
+    memcpy(out, r, sizeof r); /* r is local: out may alias a or b */
 }
 
 void at_m3_transpose(at_real out[9], const at_real a[9])
@@ -125,7 +127,7 @@ void at_m3_transpose(at_real out[9], const at_real a[9])
     for (int i = 0; i < 3; i++)
         for (int j = 0; j < 3; j++)
             r[3 * i + j] = a[3 * j + i];
-    at_m3_copy(out, r);
+    memcpy(out, r, sizeof r); /* r is local: out may alias a or b */
 }
 
 void at_m3_apply(at_real out[3], const at_real m[9], const at_real v[3])
