@@ -345,6 +345,8 @@ at_status at_arm_init(at_arm *a, const at_arm_settings *s)
     a->nlopt = (void *)0;
     for (int i = 0; i < 4; i++)
         a->last_angles[i] = s->start_pose_rad[i];
+    at_m3_identity(a->R_prev);
+    a->have_prev = 0;
     ekf_reset(a, s->start_pose_rad[3]);
     if (s->method == AT_METHOD_ANNEALED && s->seeder == AT_SEEDER_NLOPT)
         return at_seed_create(s->seeder, &a->nlopt);
@@ -366,7 +368,7 @@ typedef struct arm_in {
     at_real R_wf[9];
     at_real x[3], y[3];
     at_real pos[3], vel[3], acc[3];
-    at_real omega[3]; /* forearm angular velocity in W */
+    at_real omega[3]; /* forearm angular velocity in W (see at_arm_step) */
 } arm_in;
 
 typedef struct arm_out {
@@ -714,19 +716,30 @@ void at_arm_step(at_arm *a, at_fusion *f, at_real dt, at_pose *pose)
     }
     at_m3_column(in.x, in.R_wf, 0);
     at_m3_column(in.y, in.R_wf, 1);
-    /* The forearm's angular velocity in W is the sensor's, R_WS·ω_S. Taken from the fusion's
-     * trapezoidal step rate, not from the difference of successive orientations: the filter
-     * differentiates ω×r once more, and the orientation's Magnus step weights
-     * the last three gyro samples (−1, 8, 5)/12, which raised the noise of that derivative
-     * by 60 % (measured: gyro noise alone, forearm pattern, mean wrist error 2.00 → 2.16 cm).
-     * A left arm is computed in the mirror image, where ω, a pseudovector, is −M·ω. */
-    {
-        at_real w_w[3];
-        at_m3_apply(w_w, f->R_ws, f->w_step);
-        in.omega[0] = left ? -w_w[0] : w_w[0];
-        in.omega[1] = w_w[1];
-        in.omega[2] = left ? -w_w[2] : w_w[2];
+    /* The forearm's angular velocity in W: the rate of R_WF as the fusion reports it, tilt
+     * and heading corrections included, or positions from R and velocities from ω = v/s
+     * part ways (the gyro's rate alone lowered the mean error slightly but failed the 120-s
+     * drift test in 3 of 6 seed sets of bench/accuracy.sh, SEED_BASE=1..6, against none).
+     * Less the Magnus step's higher-order terms (w_rot − w_step): they weight the last
+     * three gyro samples (−1, 8, 5)/12, 25 % more noise variance than the trapezoid's, and
+     * this filter differentiates ω×r once more; what they add to the orientation over a
+     * trial is micro-radians. Measured on 6 seed sets, forearm pattern: 0.09–0.17 cm more
+     * mean error with them in. A left arm is computed in the mirror image, where ω, a
+     * pseudovector, is −M·ω. */
+    at_v3_set(in.omega, AT_R(0.0), AT_R(0.0), AT_R(0.0));
+    if (a->have_prev && dt > AT_R(0.0)) {
+        at_real dR[9], hi[3], hi_w[3];
+        at_m3_mul_nt(dR, in.R_wf, a->R_prev);
+        at_m3_to_rotvec(in.omega, dR);
+        at_v3_scale(in.omega, in.omega, AT_R(1.0) / dt);
+        at_v3_sub(hi, f->w_rot, f->w_step);
+        at_m3_apply(hi_w, f->R_ws, hi);
+        in.omega[0] -= left ? -hi_w[0] : hi_w[0];
+        in.omega[1] -= hi_w[1];
+        in.omega[2] -= left ? -hi_w[2] : hi_w[2];
     }
+    at_m3_copy(a->R_prev, in.R_wf);
+    a->have_prev = 1;
 
     arm_out out;
     out.iterations = 0u;

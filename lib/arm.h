@@ -15,6 +15,8 @@ typedef struct at_arm {
     void *nlopt;          /* NLopt optimiser (NULL for the built-in seeding) */
     /* module-private state (owned by arm.c and friends) may be added here */
     at_real last_angles[4];
+    at_real R_prev[9];    /* previous R_WF (right-arm domain), for the angular velocity */
+    int have_prev;        /* R_prev is valid */
     /* The elbow filter (methods 2 and 3, see arm.c): state x = (θ, θ̇, v_s, b) with θ the
      * elbow flexion, θ̇ its rate, v_s the sensor velocity in W and b the error of the
      * gravity-free acceleration a_w in W (right-arm domain); P its covariance, row-major. */

@@ -167,6 +167,7 @@ void at_fusion_init(at_fusion *f, const at_fusion_settings *s, const at_real R_w
     at_v3_copy(f->w_prev, zero);
     at_v3_copy(f->w_prev2, zero);
     at_v3_copy(f->w_step, zero);
+    at_v3_copy(f->w_rot, zero);
     f->dt_prev = AT_R(0.0);
     f->have_w_prev = 0;
     at_v3_copy(f->v_onset, zero);
@@ -300,6 +301,7 @@ static void step_rate(at_fusion *f, const at_real w[3], at_real dt, at_real w_in
     }
     at_orient_step_rate(w_int, w, f->w_prev, f->w_prev2, f->have_w_prev, dt, f->dt_prev,
                         s->gyr_timing, s->integrator);
+    at_v3_copy(f->w_rot, w_int);
     at_v3_copy(f->w_prev2, f->w_prev);
     at_v3_copy(f->w_prev, w);
     f->dt_prev = dt;

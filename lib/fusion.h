@@ -21,6 +21,8 @@ typedef struct at_fusion {
     at_real w_step[3];    /* bias-corrected mean rate over the last step, sensor frame: the
                              trapezoid of the end rates (instantaneous samples), no Magnus
                              terms: the least noisy rate, for consumers that need one */
+    at_real w_rot[3];     /* the mean rate the orientation was actually turned by over the
+                             last step (the integrator's; equals w_step but for MAGNUS) */
     at_real gravity_m_s2; /* |g| in use */
     int initialised;      /* 0 while the initial rest is being averaged */
     int at_rest;
