@@ -209,8 +209,8 @@ typedef struct at_stats {
 /** @{ */
 
 /** Bytes of tracker state besides the sample queue and the XBus payload buffer (checked at
- *  build time against the real state; measured: float 1.7 KiB one-sensor / 2.8 KiB with
- *  two-sensor support, double 5.0 KiB with two-sensor support). */
+ *  build time against the real state; measured: float 1.4 KiB one-sensor (Cortex-M4F,
+ *  1,402 B) / 3.1 KiB with two-sensor support, double 5.5 KiB with two-sensor support). */
 #if AT_USE_FLOAT
 #define AT_TRACKER_CORE_SIZE (AT_HAVE_TWO_SENSOR ? 3328u : 2048u)
 #else
