@@ -264,14 +264,18 @@ START_TEST(twist_learnt)
             fusion_hold(&fore, Rm);
             fusion_hold(&upper, Ru);
         } else {
-            /* a fusion integrates body-frame increments: G ← G·(R_prevᵀ·R) */
+            /* a fusion integrates body-frame increments, G ← G·(R_prevᵀ·R), and keeps G
+             * orthonormal (at_orient_rotate); without that, float rounding alone made this
+             * test's chain drift 0.6 → 1.0 mm over the last 160 s */
             at_real d[9], g[9];
             at_m3_mul_tn(d, Rm_prev, Rm);
             at_m3_mul(g, fore.orient.G, d);
+            at_m3_orthonormalize(g);
             at_m3_copy(fore.orient.G, g);
             at_orient_get(&fore.orient, fore.R_ws);
             at_m3_mul_tn(d, Ru_prev, Ru);
             at_m3_mul(g, upper.orient.G, d);
+            at_m3_orthonormalize(g);
             at_m3_copy(upper.orient.G, g);
             at_orient_get(&upper.orient, upper.R_ws);
         }
