@@ -87,12 +87,6 @@ void at_m3_identity(at_real m[9])
         m[i] = (i % 4 == 0) ? AT_R(1.0) : AT_R(0.0);
 }
 
-void at_m3_copy(at_real out[9], const at_real a[9])
-{
-    for (int i = 0; i < 9; i++)
-        out[i] = a[i];
-}
-
 void at_m3_mul(at_real out[9], const at_real a[9], const at_real b[9])
 {
     at_real r[9];

@@ -63,7 +63,12 @@ int at_v3_finite(const at_real a[3]);
 
 /* 3x3 matrices, row-major: m[3*r + c] */
 void at_m3_identity(at_real m[9]);
-void at_m3_copy(at_real out[9], const at_real a[9]);
+/* out = a; inline: it sits on every sample's path, a call per copy cost more than the copy */
+static inline void at_m3_copy(at_real out[9], const at_real a[9])
+{
+    for (int i = 0; i < 9; i++)
+        out[i] = a[i];
+}
 void at_m3_mul(at_real out[9], const at_real a[9], const at_real b[9]);    /* a·b */
 void at_m3_mul_tn(at_real out[9], const at_real a[9], const at_real b[9]); /* aᵀ·b */
 void at_m3_mul_nt(at_real out[9], const at_real a[9], const at_real b[9]); /* a·bᵀ */
