@@ -720,7 +720,7 @@ void at_arm_step(at_arm *a, at_fusion *f, at_real dt, at_pose *pose)
      * and heading corrections included, or positions from R and velocities from ω = v/s
      * part ways (the gyro's rate alone lowered the mean error slightly but failed the 120-s
      * drift test in 3 of 6 seed sets of bench/accuracy.sh, SEED_BASE=1..6, against none).
-     * Less the Magnus step's higher-order terms (w_rot − w_step): they weight the last
+     * Less the Magnus step's higher-order terms (w_higher): they weight the last
      * three gyro samples (−1, 8, 5)/12, 25 % more noise variance than the trapezoid's, and
      * this filter differentiates ω×r once more; what they add to the orientation over a
      * trial is micro-radians. Measured on 6 seed sets, forearm pattern: 0.09–0.17 cm more
@@ -728,12 +728,11 @@ void at_arm_step(at_arm *a, at_fusion *f, at_real dt, at_pose *pose)
      * pseudovector, is −M·ω. */
     at_v3_set(in.omega, AT_R(0.0), AT_R(0.0), AT_R(0.0));
     if (a->have_prev && dt > AT_R(0.0)) {
-        at_real dR[9], hi[3], hi_w[3];
+        at_real dR[9], hi_w[3];
         at_m3_mul_nt(dR, in.R_wf, a->R_prev);
         at_m3_to_rotvec(in.omega, dR);
         at_v3_scale(in.omega, in.omega, AT_R(1.0) / dt);
-        at_v3_sub(hi, f->w_rot, f->w_step);
-        at_m3_apply(hi_w, f->R_ws, hi);
+        at_m3_apply(hi_w, f->R_ws, f->w_higher);
         in.omega[0] -= left ? -hi_w[0] : hi_w[0];
         in.omega[1] -= hi_w[1];
         in.omega[2] -= left ? -hi_w[2] : hi_w[2];

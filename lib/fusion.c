@@ -166,8 +166,7 @@ void at_fusion_init(at_fusion *f, const at_fusion_settings *s, const at_real R_w
     at_v3_copy(f->acc_w_prev, zero);
     at_v3_copy(f->w_prev, zero);
     at_v3_copy(f->w_prev2, zero);
-    at_v3_copy(f->w_step, zero);
-    at_v3_copy(f->w_rot, zero);
+    at_v3_copy(f->w_higher, zero);
     f->dt_prev = AT_R(0.0);
     f->have_w_prev = 0;
     at_v3_copy(f->v_onset, zero);
@@ -288,20 +287,21 @@ static void init_rest_step(at_fusion *f, const at_real acc[3], const at_real gyr
     f->at_rest = 1;
 }
 
-/* The step's rates: the trapezoidal mean for w_step, the integrator's mean rate for the
- * orientation (at_orient_step_rate), then the history moves on. */
+/* The step's mean rate for the orientation (at_orient_step_rate) and what its Magnus terms
+ * add to the 2nd-order one (w_higher), then the history moves on. */
 static void step_rate(at_fusion *f, const at_real w[3], at_real dt, at_real w_int[3])
 {
     const at_fusion_settings *s = &f->set;
+    at_real w2[3];
     if (s->gyr_timing == AT_RATE_INSTANT && f->have_w_prev) {
-        at_v3_add(f->w_step, w, f->w_prev);
-        at_v3_scale(f->w_step, f->w_step, AT_R(0.5));
+        at_v3_add(w2, w, f->w_prev);
+        at_v3_scale(w2, w2, AT_R(0.5));
     } else {
-        at_v3_copy(f->w_step, w);
+        at_v3_copy(w2, w);
     }
     at_orient_step_rate(w_int, w, f->w_prev, f->w_prev2, f->have_w_prev, dt, f->dt_prev,
                         s->gyr_timing, s->integrator);
-    at_v3_copy(f->w_rot, w_int);
+    at_v3_sub(f->w_higher, w_int, w2);
     at_v3_copy(f->w_prev2, f->w_prev);
     at_v3_copy(f->w_prev, w);
     f->dt_prev = dt;

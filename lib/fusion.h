@@ -18,11 +18,10 @@ typedef struct at_fusion {
     at_real vel_m_s[3];   /* velocity of the sensor in W */
     at_real pos_m[3];     /* position of the sensor in W */
     at_real gyr_bias[3];  /* current gyroscope bias estimate, rad/s */
-    at_real w_step[3];    /* bias-corrected mean rate over the last step, sensor frame: the
-                             trapezoid of the end rates (instantaneous samples), no Magnus
-                             terms: the least noisy rate, for consumers that need one */
-    at_real w_rot[3];     /* the mean rate the orientation was actually turned by over the
-                             last step (the integrator's; equals w_step but for MAGNUS) */
+    at_real w_higher[3];  /* the Magnus terms of the last step's mean rate, sensor frame: the
+                             rate R was turned by minus the 2nd-order one (trapezoid of the
+                             end rates, or the interval mean); zero for PAPER and EXPMAP.
+                             The arm model takes them out of the rate it differences from R */
     at_real gravity_m_s2; /* |g| in use */
     int initialised;      /* 0 while the initial rest is being averaged */
     int at_rest;

@@ -486,14 +486,6 @@ START_TEST(test_filter_tracks)
         for (int i = 0; i < 3; i++)
             acc[i] = (at_real)(((double)sp[i] - 2.0 * (double)s0[i] + (double)sm[i]) / (h * h));
         acc[0] += (at_real)m->acc_err;
-        /* the fusion's step rates (body frame): the rotation since the previous sample */
-        if (k > 0) {
-            at_real dR[9];
-            at_m3_mul_tn(dR, f.R_ws, Rf);
-            at_m3_to_rotvec(f.w_step, dR);
-            at_v3_scale(f.w_step, f.w_step, (at_real)(1.0 / dt));
-            at_v3_copy(f.w_rot, f.w_step); /* a 2nd-order step: no Magnus terms */
-        }
         at_m3_copy(f.R_ws, Rf);
         at_v3_copy(f.acc_w, acc);
         if (k == 0) {
