@@ -6,20 +6,13 @@
 
 #include "math3.h"
 
-/* The still floor of the zero-velocity hand-over (see at_fusion_step): twice the RMS norm
- * of the accelerometer's noise as measured over the initial rest, so it follows the sensor
- * in use (MTx-class noise, 0.014 m/s² per axis at 100 Hz: 0.049 m/s²; a noiseless
- * recording: the minimum). Bounded by the rest threshold above and, below, by what float
- * rounding of a_w (≈ 1e-5 m/s²) and a motion's smooth start can tell apart. */
-#define AT_ONSET_FLOOR_MIN_M_S2 AT_R(0.001)
-#define AT_ONSET_FLOOR_MAX_M_S2 AT_R(0.05)
-
 void at_fusion_settings_default(at_fusion_settings *s)
 {
     /* exact for a constant rate over a sample, at the cost of one sin/cos; 3rd order in the
-     * step with the Magnus terms, 2nd without (measured on noiseless simulated arm motion: the 2nd-order
-     * trapezoid's coning error alone drifted the free model 0.53–0.61 m in 60 s of whole-arm
-     * left–right or random motion; the Magnus step 4.9–5.7 mm, the position scheme's level) */
+     * step with the Magnus terms, 2nd without. Measured on noiseless simulated arm motion
+     * (test_sim, free_drift): the 2nd-order step's coning error alone drifted the free model
+     * 0.53–0.61 m in 60 s of whole-arm left–right or random motion, the Magnus step
+     * 5.4–6.1 mm, the position scheme's level. */
     s->integrator = AT_INTEGRATOR_MAGNUS;
     /* Off: measured on BROAD it does not improve the orientation, and it delays the signal
      * (a 2nd-order Butterworth delays by √2/(2π·f_c) at low frequency: 22 ms at 10 Hz). */
@@ -171,7 +164,7 @@ void at_fusion_init(at_fusion *f, const at_fusion_settings *s, const at_real R_w
     f->have_w_prev = 0;
     at_v3_copy(f->v_onset, zero);
     at_v3_copy(f->p_onset, zero);
-    f->onset_floor_m_s2 = AT_ONSET_FLOOR_MAX_M_S2;
+    f->onset_floor_m_s2 = s->rest_acc_m_s2; /* until the initial rest has measured it */
     f->was_at_rest = 1;
     at_v3_copy(f->gyr_bias, zero);
     bias_rest_restart(f);
@@ -204,6 +197,12 @@ static int saturated(const at_fusion_settings *s, const at_real a[3], const at_r
     return 0;
 }
 
+/* The still floor of the zero-velocity hand-over (see at_fusion_step): twice the RMS norm
+ * of the accelerometer's noise as measured over the initial rest, so it follows the sensor
+ * in use (MTx-class noise, 0.014 m/s² per axis at 100 Hz: 0.049 m/s²; a noiseless
+ * recording: the minimum). Bounded by the rest threshold above and, below, by what float
+ * rounding of a_w (≈ 1e-5 m/s²) and a motion's smooth start can tell apart. */
+#define AT_ONSET_FLOOR_MIN_M_S2 AT_R(0.001)
 
 static at_real onset_floor(const at_fusion *f, const at_real mean[3])
 {
@@ -365,10 +364,10 @@ void at_fusion_step(at_fusion *f, const at_real acc_in[3], const at_real gyr_in[
          * thresholds, so a slow start has been moving for a while already: integrate the
          * acceleration since it last looked still (under the floor measured at the initial
          * rest) and hand that velocity and displacement over when the rest ends. Measured on
-         * noiseless recordings: the rest ends 0.06–0.3 s after the motion starts; the whole-arm
-         * pattern's free model was 1.7 cm off 10 s later with a fixed 0.05 m/s² floor and no
-         * displacement hand-over, 0.9 mm now (the reference integrator started from the truth:
-         * 0.8 mm). */
+         * noiseless recordings: the rest ends 0.06–0.3 s after the motion starts; 1 s into
+         * the whole-arm pattern the free model was 3.0 mm off with a fixed 0.05 m/s² floor
+         * and no displacement hand-over, 0.1 mm now (a reference integrator started from
+         * the truth: < 0.05 mm). */
         if (at_v3_norm(f->acc_w) < f->onset_floor_m_s2) {
             at_v3_set(f->v_onset, AT_R(0.0), AT_R(0.0), AT_R(0.0));
             at_v3_set(f->p_onset, AT_R(0.0), AT_R(0.0), AT_R(0.0));
