@@ -4,13 +4,12 @@
 # scored by armtrack-eval (--skip 3). Configurations (CONFIGS):
 #   plain      no mounting error; armtrack-dump --upper-arm-sensor 2 (the tracker, with
 #              the fusion defaults: magnetometer heading hold at 0.2/s)
-#   mag        the same with a stronger heading hold (bench/two_run --mag-gain 0.5)
+#   mag        the same with a stronger heading hold (--mag-gain 0.5)
 #   mount      10° per axis on both sensors (--mount-error / --upper-mount-error 10,10,10),
 #              mountings assumed identity; armtrack-dump --upper-arm-sensor 2
 #   mount-cal  the same after the calibration step (lib/calib.c) on two 20-s calibration
 #              recordings with the same mountings (elbow flexion: pattern forearm; shoulder
-#              flexion: pattern arm-updown); tracked by bench/two_run (armtrack-dump has no
-#              upper-arm mounting option yet)
+#              flexion: pattern arm-updown): armtrack-dump --calibrate-elbow/--calibrate-shoulder
 #   mount-cal-mag  mount-cal with the magnetometer heading hold
 # Shoulder-angle RMS (flex, abd, rot) is computed here from the two CSVs (t >= 3 s).
 # Bar: mean Euclidean error <= 1.5 cm for wrist and elbow in every paper pattern and
@@ -27,8 +26,7 @@ PAPER_PATTERNS="forearm arm-updown arm-leftright"
 SIM=$BUILD/tools/armtrack-sim
 DUMP=$BUILD/tools/armtrack-dump
 EVAL=$BUILD/tools/armtrack-eval
-RUN=$BUILD/bench/two_run
-for t in "$SIM" "$DUMP" "$EVAL" "$RUN"; do
+for t in "$SIM" "$DUMP" "$EVAL"; do
     [ -x "$t" ] || { echo "accuracy2.sh: $t not found (ninja -C $BUILD)" >&2; exit 2; }
 done
 if [ -n "$OUT" ]; then mkdir -p "$OUT" || exit 2; W=$OUT; else
@@ -72,7 +70,8 @@ for P in $PATTERNS; do
                 # shellcheck disable=SC2086
                 "$DUMP" --file "$rec" --upper-arm-sensor 2 $LEN --output "$est" 2>"$base.$C.err" || st="dump failed" ;;
             mag)
-                "$RUN" --file "$rec" $LEN --mag-gain 0.5 --output "$est" 2>"$base.$C.err" || st="run failed" ;;
+                # shellcheck disable=SC2086
+                "$DUMP" --file "$rec" --upper-arm-sensor 2 $LEN --mag-gain 0.5 --output "$est" 2>"$base.$C.err" || st="dump failed" ;;
             mount-cal*)
                 ce=$W/cal-s$S-elbow.xbus; cs=$W/cal-s$S-shoulder.xbus
                 # shellcheck disable=SC2086
@@ -81,8 +80,9 @@ for P in $PATTERNS; do
                 [ -f "$cs" ] || "$SIM" --sensors 2 --pattern arm-updown --duration 20 $LEN $MERR --seed $((950 + S)) --output "$cs" 2>/dev/null
                 mg=; [ "$C" = mount-cal-mag ] && mg="--mag-gain 0.5"
                 # shellcheck disable=SC2086
-                "$RUN" --file "$rec" $LEN $mg --calib-elbow "$ce" --calib-shoulder "$cs" --output "$est" 2>"$base.$C.err" || st="run failed"
-                grep '^calib:' "$base.$C.err" | sed "s/^/  $P s$S $C /" >>"$W/calib.txt" ;;
+                "$DUMP" --calibrate-elbow "$ce" --calibrate-shoulder "$cs" --file "$rec" --upper-arm-sensor 2 \
+                    $LEN $mg --output "$est" 2>"$base.$C.err" || st="dump failed"
+                echo "  $P s$S $C $(sed -n 's/^armtrack-dump: calibration: //p' "$base.$C.err" | paste -sd ' ' -)" >>"$W/calib.txt" ;;
             esac
             if [ "$st" = ok ] && "$EVAL" --estimate "$est" --truth "$tru" --skip 3 --json "$base.$C.json" >/dev/null 2>&1; then
                 j=$base.$C.json
