@@ -1,7 +1,7 @@
 /* Step benchmark: samples per second of the whole pipeline (feed → step → get) for each
  * model and method, on a recording (default: the bundled demo, repeated). Prints one line a
  * configuration. For instruction counts run it under callgrind (bench/callgrind_step.sh):
- *   bench_step [--file PATH] [--repeat N] [--only free|kinematic|annealed|chain|nlopt]
+ *   bench_step [--file PATH] [--repeat N] [--only free|kinematic|annealed|chain|nlopt|annealed-pron|chain-pron]
  */
 #define _POSIX_C_SOURCE 199309L
 #include <stdio.h>
@@ -44,16 +44,19 @@ typedef struct bench_case {
     at_method method;
     at_seeder seeder;
     unsigned upper; /* upper-arm sensor device, 0 = one-sensor */
+    int estimate_pron; /* one sensor: the forearm rotation estimated (--pron estimate) */
 } bench_case;
 
 static const bench_case cases[] = {
-    {"free", AT_MODEL_FREE, AT_METHOD_KINEMATIC, AT_SEEDER_BUILTIN, 0},
-    {"kinematic", AT_MODEL_ARM, AT_METHOD_KINEMATIC, AT_SEEDER_BUILTIN, 0},
-    {"annealed", AT_MODEL_ARM, AT_METHOD_ANNEALED, AT_SEEDER_BUILTIN, 0},
-    {"chain", AT_MODEL_ARM, AT_METHOD_CHAIN, AT_SEEDER_BUILTIN, 0},
-    {"nlopt", AT_MODEL_ARM, AT_METHOD_ANNEALED, AT_SEEDER_NLOPT, 0},
+    {"free", AT_MODEL_FREE, AT_METHOD_KINEMATIC, AT_SEEDER_BUILTIN, 0, 0},
+    {"kinematic", AT_MODEL_ARM, AT_METHOD_KINEMATIC, AT_SEEDER_BUILTIN, 0, 0},
+    {"annealed", AT_MODEL_ARM, AT_METHOD_ANNEALED, AT_SEEDER_BUILTIN, 0, 0},
+    {"chain", AT_MODEL_ARM, AT_METHOD_CHAIN, AT_SEEDER_BUILTIN, 0, 0},
+    {"nlopt", AT_MODEL_ARM, AT_METHOD_ANNEALED, AT_SEEDER_NLOPT, 0, 0},
+    {"annealed-pron", AT_MODEL_ARM, AT_METHOD_ANNEALED, AT_SEEDER_BUILTIN, 0, 1},
+    {"chain-pron", AT_MODEL_ARM, AT_METHOD_CHAIN, AT_SEEDER_BUILTIN, 0, 1},
     /* two sensors: only with --only two on a two-sensor recording (fixtures/two_sensors.xbus) */
-    {"two", AT_MODEL_ARM, AT_METHOD_ANNEALED, AT_SEEDER_BUILTIN, 2},
+    {"two", AT_MODEL_ARM, AT_METHOD_ANNEALED, AT_SEEDER_BUILTIN, 2, 0},
 };
 
 /* Runs the recording through a fresh tracker; returns samples processed. */
@@ -66,6 +69,7 @@ static unsigned long run_once(const bench_case *c, const uint8_t *rec, size_t le
     cfg.arm.method = c->method;
     cfg.arm.seeder = c->seeder;
     cfg.upper_arm_sensor = c->upper;
+    cfg.arm.estimate_pron = c->estimate_pron;
     if (at_init(&trk, &cfg) != AT_OK)
         return 0;
     unsigned long n = 0;

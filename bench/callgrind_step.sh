@@ -12,7 +12,7 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 # The baseline (a run that processes nothing beyond start-up) is subtracted per method, so
 # the figure is the cost of the samples alone.
-for m in free kinematic annealed chain nlopt; do
+for m in free kinematic annealed chain nlopt annealed-pron chain-pron; do
   out=$(valgrind --tool=callgrind --callgrind-out-file="$tmp/cg.$m" "$exe" --file "$rec" --repeat 1 --only "$m" 2>/dev/null | grep -E "^$m " || true)
   [ -n "$out" ] || continue
   samples=$(echo "$out" | awk '{print $2}')

@@ -33,8 +33,8 @@ void at_arm_settings_default(at_arm_settings *s)
     s->method = AT_METHOD_ANNEALED;
     s->seeder = AT_SEEDER_BUILTIN;
     s->anneal_iterations = AT_ANNEAL_MAX_ITER;
-    s->anneal_step_min_m = AT_R(0.0001);
-    s->anneal_step_max_m = AT_R(0.001);
+    s->anneal_step_min_m = AT_R(0.005);
+    s->anneal_step_max_m = AT_R(0.1);
     s->rng_seed = 1u;
     s->estimate_pron = 0;
 }
@@ -108,6 +108,7 @@ at_status at_arm_init(at_arm *a, const at_arm_settings *s)
     at_m3_identity(a->R_prev);
     a->have_prev = 0;
     at_elbow_filter_reset(a, s->start_pose_rad[3]);
+    at_correction_reset(a);
     if (s->method == AT_METHOD_ANNEALED && s->seeder == AT_SEEDER_NLOPT)
         return at_seed_create(s->seeder, &a->nlopt);
     return AT_OK;
@@ -203,6 +204,7 @@ void at_arm_step(at_arm *a, at_fusion *f, at_real dt, at_pose *pose)
         out.pron = s->start_pose_rad[4];
         out.sigma_m = AT_R(0.0);
         at_elbow_filter_reset(a, s->start_pose_rad[3]);
+        at_correction_reset(a);
         for (int i = 0; i < 5; i++)
             a->last_angles[i] = s->start_pose_rad[i];
     } else if (s->method == AT_METHOD_ANNEALED) {

@@ -4,6 +4,7 @@
 #define AT_ARM_H
 
 #include "armtrack/armtrack.h"
+#include "energy.h"
 #include "fusion.h"
 #include "math3.h"
 
@@ -31,6 +32,13 @@ typedef struct at_arm {
     at_real info_lp;      /* low-passed |∂(v_s)/∂θ|², how well the data see θ */
     at_real moving_s;     /* time the elbow has been moving (hysteresis of the pin) */
     at_real P[AT_ARM_NX * AT_ARM_NX];
+    /* Method 2's correction (correction.c): the window of snapshots, oldest first, and the
+     * running integrals of the gravity-free acceleration (velocity u, position D) since an
+     * origin that moves with each snapshot (only differences within the window count). */
+    at_energy_snap win[AT_ENERGY_K];
+    unsigned win_n;
+    at_real win_u[3], win_D[3];
+    at_real win_t;        /* time since the newest snapshot, s */
 } at_arm;
 
 /* Joint limits the correction enforces (radians; CONTRACT §1 angles, anatomical). */

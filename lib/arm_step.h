@@ -32,7 +32,9 @@ void at_elbow_filter_step(at_arm *a, const arm_in *in, int resting, at_real dt, 
 /* Clamps th to the elbow's range; sets *hit when th was beyond it by more than
  * AT_ARM_LIMIT_TOL_RAD. */
 at_real at_elbow_limit_clamp(at_real th, int *hit);
-/* Method 2 (correction.c): the elbow filter, then the paper's seeding and annealing. */
+/* Method 2 (correction.c): the elbow filter, then the paper's seeding and annealing over a
+ * window of its estimates; reset empties the window. */
+void at_correction_reset(at_arm *a);
 void at_correction_step(at_arm *a, const arm_in *in, int resting, at_real dt, arm_out *out);
 
 #endif

@@ -1,5 +1,9 @@
-/* Method 2, the paper's correction (eqs. (6)-(7)): LM seeding then Penna's fast annealing of
- * the constraint energy (energy.h) around the dead-reckoned wrist. */
+/* Method 2, the paper's correction (eqs. (6)-(7)) as a search over the one-sensor
+ * redundancy: every 0.125 s, the elbow filter's last second of elbow flexion θ and forearm
+ * rotation p is shifted as a whole by the (Δθ, Δp) that best explains the dead-reckoned
+ * acceleration (energy.h), found by LM seeding (eq. 7) from the filter's own estimate, then
+ * Penna's fast annealing from the seed over the whole family of elbows that fit the
+ * forearm's orientation; the result is fed back into the filter. */
 #include "arm.h"
 #include "arm_step.h"
 
@@ -7,69 +11,172 @@
 #include "energy.h"
 #include "seed.h"
 
-/* Weights of the energy of method 2 (energy.h): the dead-reckoned wrist is a weak prior
- * next to the constraints, so the constraints hold to about 1 % of each step's offset; the
- * orientation is trusted a hundred times more than the dead-reckoned position. */
-#define ARM_DR_WEIGHT AT_R(1e-2)
-#define ARM_ROT_WEIGHT AT_R(1.0)
-#define ARM_SEED_ITERS 3u
-#define ARM_ANNEAL_PATIENCE 3u
+/* Snapshot interval: the window spans (AT_ENERGY_K − 1)·0.125 s = 0.875 s, long enough for
+ * an arm movement to turn the forearm (reaching, drinking: 0.5–1.5 s movements, Murphy
+ * 2006), short enough that the double-integrated acceleration error beyond a constant
+ * (projected out) stays small. Assumed. */
+#define CORR_SNAP_S AT_R(0.125)
+/* σ of a window residual: what the fixed-shoulder chain does not model over a second
+ * (the shoulder centre moves a few cm over a full elevation, Braman 2009; skin and strap
+ * motion) plus the accelerometer's white noise double-integrated over 0.875 s (MTx data
+ * sheet 0.002 m/s²/√Hz: 1 mm). Assumed 5 mm. */
+#define CORR_SIGMA_M AT_R(0.005)
+/* The filter's estimate as a prior. Its elbow flexion is well observed (the kinematic
+ * velocity sees θ whenever the upper arm turns), so the prior on Δθ is the filter's own
+ * variance. Its forearm rotation is not (seen only through the elbow's motion across its
+ * circle, README "Forearm rotation"), and there its covariance is over-confident (real
+ * errors exceed 2σ in most rows): the prior on Δp has a floor, assumed 10°. Measured on
+ * 60-s functional tasks (seeds 101-109, --pron estimate): a 10° floor on Δθ as well made
+ * the elbow flexion worse (drink 8.1 → 9.5° RMS). */
+#define CORR_PRIOR_FLOOR_RAD (AT_R(10.0) * AT_DEG)
+/* A range-of-motion excess (arm.h's limits) costs one unit of energy per degree. */
+#define CORR_SIGMA_LIM_RAD (AT_R(1.0) * AT_DEG)
+/* With the forearm rotation held (--pron fixed) its offset is pinned. */
+#define CORR_PINNED_RAD AT_R(1e-6)
+#define CORR_SEED_ITERS 5u
+/* The annealer's temperature at k = 0, energy units (one residual of 1σ). Assumed. */
+#define CORR_ANNEAL_T0 AT_R(1.0)
+/* A mode the annealer finds replaces the seed's only when clearly better: by 9 units of
+ * energy (3σ of one residual). Assumed. */
+#define CORR_JUMP_E AT_R(9.0)
+/* A window the chain cannot explain (the shoulder moved, the arm model is off) corrects
+ * nothing: the energy after the search must be within the χ² 99 % quantile of its degrees
+ * of freedom, 3·8 window rows less 3·3 projected out and the 2 unknowns = 13: 27.7 (with
+ * the assumed σ above; not tuned: a gate of 10 measured alike on the tasks, worse on some). */
+#define CORR_FIT_E AT_R(27.7)
 
 static at_real anneal_energy(const at_real *v, void *data)
 {
     return at_energy_eval((const at_energy_params *)data, v, (at_real *)0);
 }
 
-/* Method 2, the paper's pipeline: eq. (1) dead reckoning (the fusion's integrator, fed
- * back every sample), the kinematic model, and the correction of eqs. (6)-(7): LM seeding
- * then fast annealing of the constraint energy (energy.h) around the dead-reckoned wrist.
- * The elbow filter (elbow_filter.c) provides the velocity that is fed back into the integrator (the
- * part that makes the loop stable, see there); the position fed back is the annealed one,
- * and the filter's θ is re-aligned to it. */
+void at_correction_reset(at_arm *a)
+{
+    a->win_n = 0u;
+    a->win_t = AT_R(0.0);
+    at_v3_set(a->win_u, AT_R(0.0), AT_R(0.0), AT_R(0.0));
+    at_v3_set(a->win_D, AT_R(0.0), AT_R(0.0), AT_R(0.0));
+}
+
+/* Appends a snapshot of the filter's state; the integrals' origin moves to it (the stored
+ * positions change by a function of time in span{1, τ}, which the energy projects out). */
+static void push_snapshot(at_arm *a, const arm_in *in)
+{
+    if (a->win_n == AT_ENERGY_K) {
+        for (unsigned k = 1; k < AT_ENERGY_K; k++)
+            a->win[k - 1] = a->win[k];
+        a->win_n--;
+    }
+    for (unsigned k = 0; k < a->win_n; k++) {
+        at_energy_snap *sn = &a->win[k];
+        sn->t -= a->win_t;
+        for (int i = 0; i < 3; i++)
+            sn->D[i] -= a->win_D[i] + a->win_u[i] * sn->t;
+    }
+    at_energy_snap *sn = &a->win[a->win_n++];
+    at_v3_copy(sn->x, in->x);
+    at_m3_column(sn->z, in->R_wf, 2);
+    sn->theta = a->theta_rad;
+    sn->pron = a->pron_rad;
+    at_v3_set(sn->D, AT_R(0.0), AT_R(0.0), AT_R(0.0));
+    sn->t = AT_R(0.0);
+    at_v3_set(a->win_u, AT_R(0.0), AT_R(0.0), AT_R(0.0));
+    at_v3_set(a->win_D, AT_R(0.0), AT_R(0.0), AT_R(0.0));
+    a->win_t = AT_R(0.0);
+}
+
+/* The pose of the filter's (θ, p) for this sample's forearm frame. */
+static void pose_of(const at_arm *a, const arm_in *in, arm_out *out)
+{
+    const at_arm_settings *s = &a->set;
+    at_real ls = s->forearm_m - s->sensor_from_wrist_m;
+    at_real y[3], z[3];
+    at_m3_column(z, in->R_wf, 2);
+    at_v3_copy(y, in->y);
+    at_real ct = at_cos(a->theta_rad), st = at_sin(a->theta_rad);
+    at_real cp = at_cos(a->pron_rad), sp = at_sin(a->pron_rad);
+    for (int i = 0; i < 3; i++) {
+        at_real zh = -sp * y[i] + cp * z[i];
+        out->elbow[i] = s->upper_arm_m * (ct * in->x[i] + st * zh);
+        out->sensor[i] = out->elbow[i] + ls * in->x[i];
+        out->wrist[i] = out->sensor[i] + s->sensor_from_wrist_m * in->x[i];
+    }
+    at_arm_hinge_frame(in->R_wf, a->pron_rad, out->R_wf);
+    out->pron = a->pron_rad;
+}
+
 void at_correction_step(at_arm *a, const arm_in *in, int resting, at_real dt, arm_out *out)
 {
     const at_arm_settings *s = &a->set;
+    at_elbow_filter_step(a, in, resting, dt, out);
+    /* eq. (1): the gravity-free acceleration less the filter's estimate of its error,
+     * integrated twice since the newest snapshot */
+    for (int i = 0; i < 3; i++) {
+        at_real acc = in->acc[i] - a->acc_bias[i];
+        a->win_D[i] += a->win_u[i] * dt + AT_R(0.5) * acc * dt * dt;
+        a->win_u[i] += acc * dt;
+    }
+    a->win_t += dt;
+    if (a->win_n > 0u && a->win_t < CORR_SNAP_S)
+        return;
+    push_snapshot(a, in);
+    if (a->win_n < AT_ENERGY_K)
+        return;
+
     at_energy_params p;
     p.L1 = s->upper_arm_m;
-    p.L2 = s->forearm_m;
-    /* the dead-reckoned wrist: eq. (1) from the last corrected position; the filter's hinge
-     * frame (the forearm's with its rotation taken out) is the one the energy constrains */
-    at_elbow_filter_step(a, in, resting, dt, out);
-    at_m3_copy(p.R0, out->R_wf);
-    at_v3_copy(p.w_dr, out->wrist);
-    p.w_dr_weight = ARM_DR_WEIGHT;
-    p.rot_weight = ARM_ROT_WEIGHT;
+    p.ls = s->forearm_m - s->sensor_from_wrist_m;
+    p.snap = a->win;
+    p.n = a->win_n;
+    at_energy_prepare(&p);
+    p.sigma_m = CORR_SIGMA_M;
+    p.sigma_theta_rad = at_sqrt(a->P[0]);
+    p.sigma_pron_rad = s->estimate_pron ? at_sqrt(a->P[8 * AT_ARM_NX + 8] +
+                                                  CORR_PRIOR_FLOOR_RAD * CORR_PRIOR_FLOOR_RAD)
+                                        : CORR_PINNED_RAD;
+    p.sigma_lim_rad = CORR_SIGMA_LIM_RAD;
     p.elbow_min_rad = AT_ARM_ELBOW_MIN_RAD;
     p.elbow_max_rad = AT_ARM_ELBOW_MAX_RAD;
+    p.pron_min_rad = s->estimate_pron ? AT_ARM_PRON_MIN_RAD : AT_R(-10.0);
+    p.pron_max_rad = s->estimate_pron ? AT_ARM_PRON_MAX_RAD : AT_R(10.0);
 
-    at_real v[6] = {p.w_dr[0], p.w_dr[1], p.w_dr[2], AT_R(0.0), AT_R(0.0), AT_R(0.0)};
-    at_seed_result sr = at_seed_run(s->seeder, a->nlopt, &p, v, ARM_SEED_ITERS); /* eq. (7) */
+    /* eq. (7): the local minimum next to the filter's estimate */
+    at_real v[2] = {AT_R(0.0), AT_R(0.0)};
+    at_seed_result sr = at_seed_run(s->seeder, a->nlopt, &p, v, CORR_SEED_ITERS);
+    /* the global search: fast annealing from the seed over elbow arcs of step_min..step_max
+     * (metres of elbow travel, so radians ×1/L1), both unknowns or θ alone */
     at_anneal_params ap;
     ap.max_iter = s->anneal_iterations;
     ap.step_min_m = s->anneal_step_min_m;
     ap.step_max_m = s->anneal_step_max_m;
-    ap.t0 = s->anneal_step_min_m * s->anneal_step_min_m;
-    ap.patience = ARM_ANNEAL_PATIENCE;
-    at_real scale[6] = {AT_R(1.0), AT_R(1.0), AT_R(1.0), AT_R(1.0) / p.L2, AT_R(1.0) / p.L2,
-                        AT_R(1.0) / p.L2};
-    at_anneal_result ar = at_anneal_run(&ap, anneal_energy, &p, 6u, v, scale, sr.energy,
-                                        &a->rng);
-    out->iterations = sr.iterations + ar.iterations;
-    out->energy = ar.energy;
-
-    at_energy_frame(&p, v, out->R_wf);
-    at_real x[3];
-    at_m3_column(x, out->R_wf, 0);
-    for (int i = 0; i < 3; i++) {
-        out->wrist[i] = v[i];
-        out->elbow[i] = v[i] - p.L2 * x[i];
-        out->sensor[i] = v[i] - s->sensor_from_wrist_m * x[i];
+    ap.t0 = CORR_ANNEAL_T0;
+    ap.patience = 0u;
+    at_real scale[2] = {AT_R(1.0) / p.L1, AT_R(1.0) / p.L1};
+    at_real va[2] = {v[0], v[1]};
+    at_anneal_result ar = at_anneal_run(&ap, anneal_energy, &p, s->estimate_pron ? 2u : 1u,
+                                        va, scale, sr.energy, &a->rng);
+    at_real E = sr.energy;
+    if (ar.energy < sr.energy - CORR_JUMP_E) {
+        v[0] = va[0];
+        v[1] = va[1];
+        E = ar.energy;
     }
-    at_real th = at_energy_elbow_angle(&p, v);
-    int hit = 0;
-    a->theta_rad = at_elbow_limit_clamp(th, &hit);
-    out->at_limit = out->at_limit || hit;
-    /* velocity: the filter's (out->vel from at_elbow_filter_step) */
-    out->feedback = 1;
-}
+    out->iterations = sr.iterations + ar.iterations;
+    out->energy = E;
 
+    /* feedback: the whole window moves with the filter, so the next search starts at 0 */
+    if (!s->estimate_pron)
+        v[1] = AT_R(0.0);
+    if (!(E <= CORR_FIT_E))
+        v[0] = v[1] = AT_R(0.0);
+    int hit = 0;
+    a->theta_rad = at_elbow_limit_clamp(a->theta_rad + v[0], &hit);
+    if (s->estimate_pron)
+        a->pron_rad += v[1];
+    for (unsigned k = 0; k < a->win_n; k++) {
+        a->win[k].theta += v[0];
+        a->win[k].pron += v[1];
+    }
+    pose_of(a, in, out);
+    out->at_limit = out->at_limit || hit;
+}

@@ -1,134 +1,143 @@
-/* Constraint energy of method 2 and its analytic Jacobian; see energy.h for the terms. */
+/* The energy of method 2's correction and its analytic Jacobian; see energy.h for the terms. */
 #include "energy.h"
 
 #include "math3.h"
 
-/* Left Jacobian of SO(3): d(exp([δ×])·a)/dδ = −[(exp([δ×])·a)×]·Jl(δ). The series below
- * the threshold keeps it accurate where (1 − cos t)/t² would cancel. */
-static void left_jacobian(at_real Jl[9], const at_real d[3])
+#define K AT_ENERGY_K
+
+void at_energy_prepare(at_energy_params *p)
 {
-    at_real t2 = at_v3_dot(d, d);
-    at_real c1, c2;
-    if (t2 < AT_R(1e-6)) {
-        c1 = AT_R(0.5) - t2 / AT_R(24.0);
-        c2 = AT_R(1.0) / AT_R(6.0) - t2 / AT_R(120.0);
-    } else {
-        at_real t = at_sqrt(t2);
-        c1 = (AT_R(1.0) - at_cos(t)) / t2;
-        c2 = (t - at_sin(t)) / (t2 * t);
+    unsigned n = p->n > K ? K : p->n;
+    at_real tn = n ? p->snap[n - 1].t : AT_R(0.0);
+    for (unsigned k = 0; k < n; k++) {
+        const at_energy_snap *sn = &p->snap[k];
+        at_v3_cross(p->y + 3 * k, sn->z, sn->x);
+        p->cs[4 * k] = at_cos(sn->theta);
+        p->cs[4 * k + 1] = at_sin(sn->theta);
+        p->cs[4 * k + 2] = at_cos(sn->pron);
+        p->cs[4 * k + 3] = at_sin(sn->pron);
     }
-    at_real S[9], S2[9];
-    at_m3_skew(S, d);
-    at_m3_mul(S2, S, S);
-    for (int i = 0; i < 9; i++)
-        Jl[i] = ((i % 4 == 0) ? AT_R(1.0) : AT_R(0.0)) + c1 * S[i] + c2 * S2[i];
+    for (unsigned k = 0; k < n; k++) {
+        at_real tau = p->snap[k].t - tn;
+        at_real col[3] = {AT_R(1.0), tau, tau * tau};
+        for (int j = 0; j < 3; j++)
+            p->Q[k * 3 + j] = col[j];
+    }
+    /* modified Gram–Schmidt over the n rows; a column that vanishes (too few distinct
+     * times) is left zero, so it projects nothing out */
+    for (int j = 0; j < 3; j++) {
+        for (int i = 0; i < j; i++) {
+            at_real d = AT_R(0.0);
+            for (unsigned k = 0; k < n; k++)
+                d += p->Q[k * 3 + i] * p->Q[k * 3 + j];
+            for (unsigned k = 0; k < n; k++)
+                p->Q[k * 3 + j] -= d * p->Q[k * 3 + i];
+        }
+        at_real nn = AT_R(0.0);
+        for (unsigned k = 0; k < n; k++)
+            nn += p->Q[k * 3 + j] * p->Q[k * 3 + j];
+        at_real inv = nn > AT_R(1e-12) ? AT_R(1.0) / at_sqrt(nn) : AT_R(0.0);
+        for (unsigned k = 0; k < n; k++)
+            p->Q[k * 3 + j] *= inv;
+    }
 }
 
-/* D = ∂(exp([δ×])·a)/∂δ = −[r×]·Jl with r the rotated vector. */
-static void rotated_derivative(at_real D[9], const at_real r[3], const at_real Jl[9])
+/* The elbow's hinge-frame quantities of snapshot k at v, whose cos/sin are c[0..3]: the
+ * sensor s, ∂s/∂Δθ and ∂s/∂Δp (the angle sums by the addition theorems). */
+static void snap_sensor(const at_energy_params *p, unsigned k, const at_real c[4], at_real s[3],
+                        at_real ds_dth[3], at_real ds_dp[3])
 {
-    at_real S[9];
-    at_m3_skew(S, r);
-    at_m3_mul(D, S, Jl);
-    for (int i = 0; i < 9; i++)
-        D[i] = -D[i];
+    const at_energy_snap *sn = &p->snap[k];
+    const at_real *a = p->cs + 4 * k, *y = p->y + 3 * k;
+    at_real ct = a[0] * c[0] - a[1] * c[1], st = a[1] * c[0] + a[0] * c[1];
+    at_real cp = a[2] * c[2] - a[3] * c[3], sp = a[3] * c[2] + a[2] * c[3];
+    for (int i = 0; i < 3; i++) {
+        at_real zh = -sp * y[i] + cp * sn->z[i];
+        at_real yh = cp * y[i] + sp * sn->z[i];
+        s[i] = p->L1 * (ct * sn->x[i] + st * zh) + p->ls * sn->x[i];
+        ds_dth[i] = p->L1 * (-st * sn->x[i] + ct * zh);
+        ds_dp[i] = -p->L1 * st * yh; /* ∂z_h/∂p = −y_h */
+    }
 }
 
-/* row·D (a 1×3 times 3×3), the δ part of a gradient */
-static void row_times(at_real out[3], const at_real row[3], const at_real D[9])
+void at_energy_sensor(const at_energy_params *p, unsigned k, const at_real v[AT_ENERGY_NX],
+                      at_real s[3])
 {
-    for (int j = 0; j < 3; j++)
-        out[j] = row[0] * D[j] + row[1] * D[3 + j] + row[2] * D[6 + j];
+    at_real a[3], b[3], c[4] = {at_cos(v[0]), at_sin(v[0]), at_cos(v[1]), at_sin(v[1])};
+    snap_sensor(p, k, c, s, a, b);
 }
 
-void at_energy_frame(const at_energy_params *p, const at_real v[AT_ENERGY_NX], at_real R[9])
+/* Projects the n×3 block y (row k, axis i at y[k*3+i]) off span Q, per axis. */
+static void project(const at_energy_params *p, unsigned n, at_real y[K * 3])
 {
-    at_real E[9];
-    at_m3_from_rotvec(E, v + 3);
-    at_m3_mul(R, E, p->R0);
+    for (int i = 0; i < 3; i++) {
+        at_real c[3] = {AT_R(0.0), AT_R(0.0), AT_R(0.0)};
+        for (unsigned k = 0; k < n; k++)
+            for (int j = 0; j < 3; j++)
+                c[j] += p->Q[k * 3 + j] * y[k * 3 + i];
+        for (unsigned k = 0; k < n; k++)
+            y[k * 3 + i] -= c[0] * p->Q[k * 3] + c[1] * p->Q[k * 3 + 1] + c[2] * p->Q[k * 3 + 2];
+    }
 }
 
-at_real at_energy_elbow_angle(const at_energy_params *p, const at_real v[AT_ENERGY_NX])
+/* A one-sided range-of-motion residual and its slope. */
+static at_real limit_row(at_real q, at_real lo, at_real hi, at_real sig, at_real *slope)
 {
-    at_real R[9], x[3], z[3];
-    at_energy_frame(p, v, R);
-    at_m3_column(x, R, 0);
-    at_m3_column(z, R, 2);
-    /* e = w − L2·x, so x·e = x·w − L2 and z·e = z·w */
-    return at_atan2(at_v3_dot(z, v), at_v3_dot(x, v) - p->L2);
+    if (q > hi) {
+        *slope = AT_R(1.0) / sig;
+        return (q - hi) / sig;
+    }
+    if (q < lo) {
+        *slope = AT_R(1.0) / sig;
+        return (q - lo) / sig;
+    }
+    *slope = AT_R(0.0);
+    return AT_R(0.0);
 }
 
 void at_energy_residuals(const at_energy_params *p, const at_real v[AT_ENERGY_NX],
                          at_real r[AT_ENERGY_NRES], at_real *J)
 {
-    const at_real *w = v;
-    const at_real *d = v + 3;
-    at_real R[9], x[3], y[3], z[3], e[3];
-    at_energy_frame(p, v, R);
-    at_m3_column(x, R, 0);
-    at_m3_column(y, R, 1);
-    at_m3_column(z, R, 2);
-    for (int i = 0; i < 3; i++)
-        e[i] = w[i] - p->L2 * x[i];
-
-    at_real sl = at_sqrt(p->w_dr_weight), sm = at_sqrt(p->rot_weight) * p->L2;
-    r[0] = (at_v3_dot(e, e) - p->L1 * p->L1) / (AT_R(2.0) * p->L1); /* eq. (6) */
-    r[1] = at_v3_dot(w, y);
-    for (int i = 0; i < 3; i++) {
-        r[2 + i] = sl * (w[i] - p->w_dr[i]);
-        r[5 + i] = sm * d[i];
+    unsigned n = p->n > K ? K : p->n;
+    if (n < 4)
+        n = 0; /* too few snapshots for three projected-out columns: the prior alone */
+    at_real y[K * 3], ja[K * 3], jb[K * 3];
+    at_real c[4] = {at_cos(v[0]), at_sin(v[0]), at_cos(v[1]), at_sin(v[1])};
+    for (unsigned k = 0; k < n; k++) {
+        at_real s[3];
+        snap_sensor(p, k, c, s, ja + k * 3, jb + k * 3);
+        for (int i = 0; i < 3; i++)
+            y[k * 3 + i] = s[i] - p->snap[k].D[i];
     }
-    at_real a = at_v3_dot(x, w) - p->L2, b = at_v3_dot(z, w);
-    at_real th = at_atan2(b, a);
-    at_real lim_sign = AT_R(0.0);
-    if (th > p->elbow_max_rad) {
-        r[8] = p->L1 * (th - p->elbow_max_rad);
-        lim_sign = AT_R(1.0);
-    } else if (th < p->elbow_min_rad) {
-        r[8] = p->L1 * (p->elbow_min_rad - th);
-        lim_sign = AT_R(-1.0);
-    } else {
-        r[8] = AT_R(0.0);
-    }
+    project(p, n, y);
+    at_real is = AT_R(1.0) / p->sigma_m;
+    for (unsigned k = 0; k < 3 * K; k++)
+        r[k] = k < 3 * n ? y[k] * is : AT_R(0.0);
+    r[3 * K] = v[0] / p->sigma_theta_rad;
+    r[3 * K + 1] = v[1] / p->sigma_pron_rad;
+    at_real gt = AT_R(0.0), gp = AT_R(0.0);
+    at_real th = n ? p->snap[n - 1].theta : (p->n ? p->snap[p->n - 1].theta : AT_R(0.0));
+    at_real pr = n ? p->snap[n - 1].pron : (p->n ? p->snap[p->n - 1].pron : AT_R(0.0));
+    r[3 * K + 2] = limit_row(th + v[0], p->elbow_min_rad, p->elbow_max_rad, p->sigma_lim_rad,
+                             &gt);
+    r[3 * K + 3] = limit_row(pr + v[1], p->pron_min_rad, p->pron_max_rad, p->sigma_lim_rad,
+                             &gp);
     if (!J)
         return;
-
-    for (int i = 0; i < AT_ENERGY_NRES * AT_ENERGY_NX; i++)
-        J[i] = AT_R(0.0);
-    at_real Jl[9], Dx[9], Dy[9], Dz[9], t[3];
-    left_jacobian(Jl, d);
-    rotated_derivative(Dx, x, Jl);
-    rotated_derivative(Dy, y, Jl);
-    rotated_derivative(Dz, z, Jl);
-
-    /* eq. (7) generalised: ∂r_sph/∂w = e/L1, ∂r_sph/∂δ = −(L2/L1)·eᵀ·Dx */
-    row_times(t, e, Dx);
-    for (int j = 0; j < 3; j++) {
-        J[j] = e[j] / p->L1;
-        J[3 + j] = -p->L2 / p->L1 * t[j];
+    project(p, n, ja);
+    project(p, n, jb);
+    for (unsigned k = 0; k < 3 * K; k++) {
+        J[k * 2] = k < 3 * n ? ja[k] * is : AT_R(0.0);
+        J[k * 2 + 1] = k < 3 * n ? jb[k] * is : AT_R(0.0);
     }
-    row_times(t, w, Dy);
-    for (int j = 0; j < 3; j++) {
-        J[6 + j] = y[j];
-        J[6 + 3 + j] = t[j];
-    }
-    for (int i = 0; i < 3; i++) {
-        J[(2 + i) * 6 + i] = sl;
-        J[(5 + i) * 6 + 3 + i] = sm;
-    }
-    if (lim_sign != AT_R(0.0)) {
-        at_real n2 = a * a + b * b;
-        if (n2 > AT_EPS) {
-            at_real ta[3], tb[3];
-            row_times(ta, w, Dx);
-            row_times(tb, w, Dz);
-            at_real k = lim_sign * p->L1 / n2;
-            for (int j = 0; j < 3; j++) {
-                J[8 * 6 + j] = k * (a * z[j] - b * x[j]);
-                J[8 * 6 + 3 + j] = k * (a * tb[j] - b * ta[j]);
-            }
-        }
-    }
+    J[3 * K * 2] = AT_R(1.0) / p->sigma_theta_rad;
+    J[3 * K * 2 + 1] = AT_R(0.0);
+    J[(3 * K + 1) * 2] = AT_R(0.0);
+    J[(3 * K + 1) * 2 + 1] = AT_R(1.0) / p->sigma_pron_rad;
+    J[(3 * K + 2) * 2] = gt;
+    J[(3 * K + 2) * 2 + 1] = AT_R(0.0);
+    J[(3 * K + 3) * 2] = AT_R(0.0);
+    J[(3 * K + 3) * 2 + 1] = gp;
 }
 
 at_real at_energy_eval(const at_energy_params *p, const at_real v[AT_ENERGY_NX],

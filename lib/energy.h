@@ -1,49 +1,68 @@
-/* The constraint energy of method 2 (the paper's eq. 6, generalised), over the paper's 6-D
- * state v = (wrist position w in W, small world-frame rotation δ of the forearm).
+/* The energy of method 2's correction (the paper's eq. 6, applied where it has work to do).
  *
- * With R(δ) = exp([δ×])·R0 the forearm frame (R0 = R_WF from the fused orientation), x(δ),
- * y(δ), z(δ) its columns and e = w − L2·x the elbow (the exact rigid-body form), the energy
- * is a sum of squared residuals, each in metres:
+ * With one sensor the forearm frame R_WF is measured; the elbow is on the sphere |e| = L1
+ * (eq. 6, exact by the parametrisation below) and the hinge leaves two unknowns, the elbow
+ * flexion θ and the forearm rotation p: e(θ, p) = L1·(cos θ·x + sin θ·z_h(p)), z_h = −sin p·y
+ * + cos p·z (x, y, z the columns of R_WF, CONTRACT §1), and the sensor s = e + ls·x. For one
+ * forearm orientation every (θ, p) fits the constraints: the redundancy the correction
+ * resolves. What tells the candidates apart is the dead reckoning of eq. (1), over a short
+ * window of snapshots k (the estimator's θ_k, p_k, the measured x_k, z_k, and D_k, the
+ * double integral of the gravity-free acceleration since an arbitrary start): the sensor's
+ * path s_k must match D_k up to an unknown start position, start velocity and a constant
+ * acceleration error (accelerometer bias, gravity leaked by a tilt error), which are
+ * projected out (span{1, τ, τ²}). The state v = (Δθ, Δp) shifts the estimator's whole
+ * window, θ_k + Δθ, p_k + Δp.
  *
- *   r_sph   = (|e|² − L1²) / (2·L1)          eq. (6): elbow on the sphere of radius L1
- *                                             (≈ |e| − L1 near the sphere)
- *   r_hinge = e·y = w·y                       the elbow is a hinge: the upper arm ⟂ the
- *                                             flexion axis
- *   r_dr    = √λ · (w − w_dr)   (3 rows)      distance from the dead-reckoned wrist
- *   r_rot   = √μ · L2 · δ       (3 rows)      distance from the fused orientation
- *   r_lim   = L1 · (θ − θ_max) if θ > θ_max,  elbow joint limit, θ = atan2(z·e, x·e) the
- *             L1 · (θ_min − θ) if θ < θ_min   elbow flexion; 0 inside the limits
- *
- * The second constraint of eq. (6), the wrist at L2 from the elbow, holds exactly by the
- * parametrisation (e = w − L2·x, |x| = 1), so it has no row of its own.
- * E(v) = Σ r², ∇E = 2·Jᵀ·r with the analytic Jacobian J (eq. (7) generalised). */
+ * Residuals, dimensionless:
+ *   r_win  = Pᵀ(s_k(v) − D_k) / σ   (3 rows per snapshot; P the projection off span{1,τ,τ²})
+ *   r_pri  = Δθ / σ_θ, Δp / σ_p     the estimator's own estimate as a prior
+ *   r_lim  = (θ_n + Δθ − limit)/σ_lim, (p_n + Δp − limit)/σ_lim beyond the range of motion
+ *            (the newest snapshot; 0 inside)
+ * E(v) = Σ r², ∇E = 2·Jᵀ·r with the analytic Jacobian J (eq. 7 generalised). */
 #ifndef AT_ENERGY_H
 #define AT_ENERGY_H
 
 #include "armtrack/at_common.h"
 
-#define AT_ENERGY_NRES 9 /* rows: sph, hinge, dr×3, rot×3, lim */
-#define AT_ENERGY_NX 6   /* state: w (3), δ (3) */
+#define AT_ENERGY_K 8                         /* snapshots in a window, at most */
+#define AT_ENERGY_NX 2                        /* state: Δθ, Δp */
+#define AT_ENERGY_NRES (3 * AT_ENERGY_K + 4)  /* rows: window 3·K, prior 2, limits 2 */
+
+/* One snapshot of the window (right-arm domain, world frame W). */
+typedef struct at_energy_snap {
+    at_real x[3], z[3];   /* forearm axes x_F, z_F (y_F = z_F × x_F) */
+    at_real theta, pron;  /* the estimator's elbow flexion and forearm rotation, rad */
+    at_real D[3];         /* double-integrated gravity-free acceleration, m */
+    at_real t;            /* time, s (any origin) */
+} at_energy_snap;
 
 typedef struct at_energy_params {
-    at_real L1, L2;       /* segment lengths, m */
-    at_real R0[9];        /* forearm orientation R_WF the rotation δ is applied to */
-    at_real w_dr[3];      /* dead-reckoned wrist, m */
-    at_real w_dr_weight;  /* λ: weight of the dead-reckoning prior (dimensionless) */
-    at_real rot_weight;   /* μ: weight of the orientation prior */
-    at_real elbow_min_rad, elbow_max_rad;
+    at_real L1, ls;                 /* upper arm; elbow to sensor along the forearm, m */
+    const at_energy_snap *snap;     /* oldest first */
+    unsigned n;                     /* snapshots, 4..AT_ENERGY_K (fewer: only the prior) */
+    /* from at_energy_prepare: the orthonormal basis of span{1, τ, τ²}, and per snapshot
+     * y_F and cos/sin of θ_k and p_k (so that an evaluation needs only those of v) */
+    at_real Q[AT_ENERGY_K * 3];
+    at_real y[AT_ENERGY_K * 3];
+    at_real cs[AT_ENERGY_K * 4];    /* cos θ_k, sin θ_k, cos p_k, sin p_k */
+    at_real sigma_m;                /* σ of a window residual, m */
+    at_real sigma_theta_rad, sigma_pron_rad; /* σ of the prior on Δθ, Δp */
+    at_real sigma_lim_rad;          /* σ of a range-of-motion excess */
+    at_real elbow_min_rad, elbow_max_rad, pron_min_rad, pron_max_rad;
 } at_energy_params;
 
-/* Residuals r[AT_ENERGY_NRES] and, when J is not NULL, their Jacobian (row-major
- * J[i*6 + j] = ∂r_i/∂v_j). */
+/* Fills p->Q from the snapshots' times (Gram–Schmidt on 1, τ, τ²; τ from the newest), and
+ * p->y, p->cs from their frames and angles; call again after changing p->snap or p->n. */
+void at_energy_prepare(at_energy_params *p);
+/* Residuals r[AT_ENERGY_NRES] (unused window rows are 0) and, when J is not NULL, their
+ * Jacobian (row-major J[i*2 + j] = ∂r_i/∂v_j). */
 void at_energy_residuals(const at_energy_params *p, const at_real v[AT_ENERGY_NX],
                          at_real r[AT_ENERGY_NRES], at_real *J);
 /* E(v); writes ∇E into grad when grad is not NULL. */
 at_real at_energy_eval(const at_energy_params *p, const at_real v[AT_ENERGY_NX],
                        at_real *grad);
-/* Forearm frame R(δ) = exp([δ×])·R0 and the elbow of state v (helpers the callers share). */
-void at_energy_frame(const at_energy_params *p, const at_real v[AT_ENERGY_NX], at_real R[9]);
-/* Elbow flexion θ of state v (atan2(z·e, x·e)). */
-at_real at_energy_elbow_angle(const at_energy_params *p, const at_real v[AT_ENERGY_NX]);
+/* The sensor position of snapshot k shifted by v (right-arm domain). */
+void at_energy_sensor(const at_energy_params *p, unsigned k, const at_real v[AT_ENERGY_NX],
+                      at_real s[3]);
 
 #endif

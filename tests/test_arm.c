@@ -85,8 +85,8 @@ START_TEST(test_defaults)
     ck_assert_int_eq(s.method, AT_METHOD_ANNEALED);
     ck_assert_int_eq(s.seeder, AT_SEEDER_BUILTIN);
     ck_assert_uint_eq(s.anneal_iterations, 50u);
-    ck_assert_double_eq_tol(s.anneal_step_min_m, 0.0001, 1e-9);
-    ck_assert_double_eq_tol(s.anneal_step_max_m, 0.001, 1e-9);
+    ck_assert_double_eq_tol(s.anneal_step_min_m, 0.005, 1e-8); /* float: 0.1 to 1.5e-9 */
+    ck_assert_double_eq_tol(s.anneal_step_max_m, 0.1, 1e-8);
     ck_assert_uint_eq(s.rng_seed, 1u);
     ck_assert_int_eq(at_arm_check(&s), AT_OK);
     ck_assert_int_eq(at_arm_check(NULL), AT_ERR_NULL);
@@ -125,7 +125,7 @@ START_TEST(test_check_rejects)
     case 10: s.anneal_iterations = 0u; break;
     case 11: s.anneal_iterations = 51u; break;
     case 12: s.anneal_step_min_m = AT_R(0.0); break;
-    case 13: s.anneal_step_min_m = AT_R(0.002); break;      /* min > max */
+    case 13: s.anneal_step_min_m = AT_R(0.09); s.anneal_step_max_m = AT_R(0.05); break; /* min > max */
     case 14: s.start_pose_rad[3] = AT_R(-0.2); break;       /* hyperextended elbow */
     case 15: s.start_pose_rad[2] = AT_R(2.0); break;        /* 115° humeral rotation */
     case 16: s.start_pose_rad[0] = (at_real)INFINITY; break;
@@ -417,9 +417,21 @@ START_TEST(test_step_annealed_corrects)
         ck_assert_double_eq_tol(f.pos_m[i], pose.sensor_m[i], TOL(1e-12, 1e-7));
         ck_assert_double_le(fabs((double)f.vel_m_s[i]), 0.01); /* at rest, nothing moves */
     }
-    ck_assert_uint_le(pose.anneal_iterations, 50u);
-    ck_assert_uint_ge(pose.anneal_iterations, 1u);
-    ck_assert_double_le(pose.energy, 1e-8);
+    /* the correction's window is not full yet: no search */
+    ck_assert_uint_eq(pose.anneal_iterations, 0u);
+    /* held still for 1 s (the window full, corrections every 0.125 s): nothing in the
+     * dead reckoning moves the estimate, the seeding takes at most 5 and the annealing at
+     * most 50 iterations */
+    unsigned searches = 0;
+    for (int k = 0; k < 100; k++) {
+        at_arm_step(&a, &f, AT_R(0.01), &pose);
+        if (pose.anneal_iterations) {
+            searches++;
+            ck_assert_uint_le(pose.anneal_iterations, 55u);
+        }
+    }
+    ck_assert_uint_ge(searches, 1u);
+    ck_assert_double_le((double)at_v3_dist(pose.wrist_m, w), 1e-3);
     at_arm_free(&a);
 }
 END_TEST

@@ -1,5 +1,5 @@
-/* Seeding (lib/seed.c, lib/seed_nlopt.c): the built-in LM reaches a stationary point of the
- * energy, agrees with NLopt on a test set, and allocates nothing; NLopt's allocations per
+/* Seeding (lib/seed.c, lib/seed_nlopt.c): the built-in LM finds the true shift of a synthetic
+ * window, agrees with NLopt on a test set, and allocates nothing; NLopt's allocations per
  * call are counted (malloc is interposed for this program). */
 #include <check.h>
 #include <math.h>
@@ -9,6 +9,7 @@
 
 #include "arm.h"
 #include "energy.h"
+#include "energy_window.h"
 #include "math3.h"
 #include "seed.h"
 #include "test_util.h"
@@ -20,76 +21,42 @@ static double urand(uint32_t *s)
     return (double)at_test_rand(s) / 4294967296.0;
 }
 
-/* A problem of the test set: a true arm, its frame rotated by up to 0.02 rad and a
- * dead-reckoned wrist up to 1 cm off. */
-static void make_problem(uint32_t *rs, at_energy_params *p, at_real v[6])
+/* A problem of the test set: a synthetic window (energy_window.h) whose estimator is off
+ * the truth by up to ±0.3 rad in θ and p; the search starts at v = 0. */
+static at_energy_snap g_snap[AT_ENERGY_K];
+static void make_problem(uint32_t *rs, at_energy_params *p, at_real v[2], double vt[2])
 {
-    at_real q[4] = {(at_real)(urand(rs) * 1.5 - 0.3), (at_real)(urand(rs) * 1.2 - 0.2),
-                    (at_real)(urand(rs) * 1.2 - 0.6), (at_real)(0.1 + urand(rs) * 2.0)};
-    at_real Ru[9], Rf[9], e[3], w[3], d[3], Rd[9];
-    at_arm_frames(q, Ru, Rf);
-    at_arm_positions(AT_R(0.26), AT_R(0.24), q, e, w);
-    for (int i = 0; i < 3; i++)
-        d[i] = (at_real)((urand(rs) - 0.5) * 0.02);
-    at_m3_from_rotvec(Rd, d);
-    p->L1 = AT_R(0.26);
-    p->L2 = AT_R(0.24);
-    at_m3_mul(p->R0, Rd, Rf);
-    for (int i = 0; i < 3; i++)
-        p->w_dr[i] = w[i] + (at_real)((urand(rs) - 0.5) * 0.02);
-    p->w_dr_weight = AT_R(0.01);
-    p->rot_weight = AT_R(1.0);
-    p->elbow_min_rad = AT_R(0.0);
-    p->elbow_max_rad = AT_R(160.0) * AT_DEG;
-    for (int i = 0; i < 3; i++) {
-        v[i] = p->w_dr[i];
-        v[3 + i] = AT_R(0.0);
-    }
+    vt[0] = (urand(rs) - 0.5) * 0.6;
+    vt[1] = (urand(rs) - 0.5) * 0.6;
+    window_make(g_snap, p, urand(rs) * 6.0, vt[0], vt[1]);
+    v[0] = v[1] = AT_R(0.0);
 }
 
-/* Tolerances: TOL(double build, float build). In float builds (ε = 1.2e-7) a residual of a
- * state near 0.5 m carries ~ε·0.5 m = 6e-8 m of round-off, so the gradient at a float
- * minimiser is only zero to ~2·√9·6e-8 ≈ 4e-7; along the directions the constraints leave
- * free the energy's curvature is only 2·λ = 0.02 (the dead-reckoning weight), so two
- * minimisers agree to ~4e-7/0.02 = 2e-5 m, and their energies (~1e-6 m²) to ~1e-4
- * relative. */
+/* Tolerances: TOL(double build, float build). The window's curvature is ~|∂s/∂v|²/σ² ≈
+ * (0.02 m)²/(5 mm)² per row; float round-off of ~2e-4 per row (test_energy) then leaves the
+ * minimiser uncertain to ~1e-4 rad; the prior (σ 10 rad) moves it by < 1e-6 rad. */
 #if AT_USE_FLOAT
 #define TOL(d, f) (f)
 #else
 #define TOL(d, f) (d)
 #endif
 
-static double grad_norm(const at_energy_params *p, const at_real v[6])
-{
-    at_real g[6];
-    at_energy_eval(p, v, g);
-    double s = 0.0;
-    for (int i = 0; i < 6; i++)
-        s += (double)g[i] * (double)g[i];
-    return sqrt(s);
-}
-
 START_TEST(test_lm_stationary)
 {
-    /* At a minimiser ∇E = 0. Scale: E ~ 1e-6 m², its gradient ~ 1e-4 m at the start. */
     uint32_t rs = 2024u;
     for (int k = 0; k < 40; k++) {
         at_energy_params p;
-        at_real v[6];
-        make_problem(&rs, &p, v);
-        double g0 = grad_norm(&p, v);
+        at_real v[2];
+        double vt[2];
+        make_problem(&rs, &p, v, vt);
         at_real E0 = at_energy_eval(&p, v, NULL);
-        at_seed_result r = at_seed_lm(&p, v, 10u);
+        at_seed_result r = at_seed_lm(&p, v, 20u);
         ck_assert_int_eq(r.status, AT_OK);
         ck_assert_double_le((double)r.energy, (double)E0);
-        ck_assert_double_le(grad_norm(&p, v), 1e-6 * g0 + TOL(1e-12, 4e-7));
-        ck_assert_uint_le(r.iterations, 10u);
-        /* the constraints then hold to the prior's share: |r_sph| and |r_hinge| ≤ 2 % of
-         * the 1 cm offset scale */
-        at_real res[AT_ENERGY_NRES];
-        at_energy_residuals(&p, v, res, NULL);
-        ck_assert_double_le(fabs((double)res[0]), 2e-4);
-        ck_assert_double_le(fabs((double)res[1]), 2e-4);
+        ck_assert_uint_le(r.iterations, 20u);
+        /* the true shift, found from 0.3 rad away */
+        ck_assert_msg(fabs((double)v[0] - vt[0]) <= TOL(1e-5, 1e-3), "k %d it %u E %g: %g vs %g, %g vs %g", k, r.iterations, (double)r.energy, (double)v[0], vt[0], (double)v[1], vt[1]);
+        ck_assert_double_le(fabs((double)v[1] - vt[1]), TOL(1e-5, 1e-3));
     }
 }
 END_TEST
@@ -98,8 +65,9 @@ START_TEST(test_lm_no_heap)
 {
     uint32_t rs = 77u;
     at_energy_params p;
-    at_real v[6];
-    make_problem(&rs, &p, v);
+    at_real v[2];
+    double vt[2];
+    make_problem(&rs, &p, v, vt);
     at_alloc_count = 0;
     at_alloc_counting = 1;
     at_seed_result r = at_seed_lm(&p, v, 10u);
@@ -130,20 +98,18 @@ START_TEST(test_nlopt_agrees)
     uint32_t rs = 2024u;
     for (int k = 0; k < 40; k++) {
         at_energy_params p;
-        at_real v1[6], v2[6];
-        make_problem(&rs, &p, v1);
+        at_real v1[2], v2[2];
+        double vt[2];
+        make_problem(&rs, &p, v1, vt);
         memcpy(v2, v1, sizeof v1);
-        at_seed_result a = at_seed_lm(&p, v1, 10u);
+        at_seed_result a = at_seed_lm(&p, v1, 20u);
         at_seed_result b = at_seed_run(AT_SEEDER_NLOPT, opt, &p, v2, 20u);
         ck_assert_int_eq(b.status, AT_OK);
-        /* the same minimiser: positions within 1 µm, rotations within 10 µrad, energies
-         * within 1e-6 relative (float builds: 50 µm, 0.2 mrad, 1e-4; see TOL) */
-        for (int i = 0; i < 3; i++) {
-            ck_assert_double_le(fabs((double)(v1[i] - v2[i])), TOL(1e-6, 5e-5));
-            ck_assert_double_le(fabs((double)(v1[3 + i] - v2[3 + i])), TOL(1e-5, 2e-4));
-        }
-        ck_assert_double_le(fabs((double)(a.energy - b.energy)),
-                            TOL(1e-6, 1e-4) * (double)a.energy + TOL(1e-18, 1e-13));
+        /* the same minimiser, the true shift (see TOL); energies near 0 agree to 1e-3 */
+        for (int i = 0; i < 2; i++)
+            ck_assert_double_le(fabs((double)(v1[i] - v2[i])), TOL(1e-4, 2e-3));
+        ck_assert_double_le(fabs((double)(a.energy - b.energy)), TOL(1e-3, 1e-1));
+        (void)vt;
     }
     at_seed_destroy(AT_SEEDER_NLOPT, opt);
 }
@@ -159,8 +125,9 @@ START_TEST(test_nlopt_allocations)
     unsigned long per[20];
     for (int k = 0; k < 20; k++) {
         at_energy_params p;
-        at_real v[6];
-        make_problem(&rs, &p, v);
+        at_real v[2];
+        double vt[2];
+        make_problem(&rs, &p, v, vt);
         at_alloc_count = 0;
         at_alloc_counting = 1;
         at_seed_run(AT_SEEDER_NLOPT, opt, &p, v, 20u);

@@ -112,8 +112,9 @@ typedef struct at_arm_settings {
     at_method method;
     at_seeder seeder;
     unsigned anneal_iterations;   /**< at most 50 (the paper: fewer than 50) */
-    at_real anneal_step_min_m;    /**< smallest perturbation (paper 0.01 cm) */
-    at_real anneal_step_max_m;    /**< largest perturbation (paper 0.1 cm) */
+    at_real anneal_step_min_m;    /**< smallest annealing move, metres of elbow travel
+                                       (default 0.005; the paper's 0.01 cm moved a wrist) */
+    at_real anneal_step_max_m;    /**< largest move (default 0.1 = 22° at L1 0.26 m) */
     uint32_t rng_seed;            /**< annealer random state seed: runs are repeatable */
     int estimate_pron;            /**< one sensor, methods 2 and 3: 1 estimates the forearm
                                        rotation; 0 (default) holds it at the start posture's
@@ -244,9 +245,9 @@ typedef struct at_stats {
  *  8.3–8.5 KiB with two-sensor support:
  *  two-sensor tracking runs a one-sensor estimate alongside, for the fall-back). */
 #if AT_USE_FLOAT
-#define AT_TRACKER_CORE_SIZE (AT_HAVE_TWO_SENSOR ? 4864u : 2304u)
+#define AT_TRACKER_CORE_SIZE (AT_HAVE_TWO_SENSOR ? 5376u : 2816u)
 #else
-#define AT_TRACKER_CORE_SIZE (AT_HAVE_TWO_SENSOR ? 8704u : 4096u)
+#define AT_TRACKER_CORE_SIZE (AT_HAVE_TWO_SENSOR ? 9728u : 5120u)
 #endif
 /** Bytes of one queued sample, at most (checked at build time). */
 #define AT_QUEUE_ENTRY_MAX (18u * sizeof(at_real) + 32u)
