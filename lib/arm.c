@@ -33,6 +33,7 @@ void at_arm_settings_default(at_arm_settings *s)
     s->method = AT_METHOD_ANNEALED;
     s->seeder = AT_SEEDER_BUILTIN;
     s->anneal_iterations = AT_ANNEAL_MAX_ITER;
+    s->seed_iterations = 5u;
     s->anneal_step_min_m = AT_R(0.005);
     s->anneal_step_max_m = AT_R(0.1);
     s->rng_seed = 1u;
@@ -73,7 +74,7 @@ at_status at_arm_check(const at_arm_settings *s)
         (s->seeder != AT_SEEDER_BUILTIN && s->seeder != AT_SEEDER_NLOPT) ||
         (s->estimate_pron != 0 && s->estimate_pron != 1))
         return AT_ERR_BAD_ENUM;
-    if (s->anneal_iterations == 0u || s->anneal_iterations > AT_ANNEAL_MAX_ITER)
+    if (s->anneal_iterations > AT_ANNEAL_MAX_ITER || s->seed_iterations > 20u)
         return AT_ERR_BAD_GAIN;
     if (!(s->anneal_step_min_m > AT_R(0.0)) || s->anneal_step_min_m > s->anneal_step_max_m ||
         s->anneal_step_max_m > AT_R(0.1))

@@ -1,11 +1,15 @@
 /* Method 2, the paper's correction (eqs. (6)-(7)) as a search over the one-sensor
- * redundancy: every 0.125 s, the elbow filter's last second of elbow flexion θ and forearm
+ * redundancy: every 0.125 s, the elbow filter's last 0.875 s of elbow flexion θ and forearm
  * rotation p is shifted as a whole by the (Δθ, Δp) that best explains the dead-reckoned
  * acceleration (energy.h), found by LM seeding (eq. 7) from the filter's own estimate, then
- * Penna's fast annealing from the seed over the whole family of elbows that fit the
- * forearm's orientation; the result is fed back into the filter. */
+ * Penna's fast annealing from the seed over the family of elbows that fit the forearm's
+ * orientation (θ alone with --pron fixed); the result is fed back into the filter when the
+ * chain explains the window. Cost: one search per 12.5 samples at 100 Hz (the LM's few
+ * iterations and ≤ 50 energy evaluations of 8 snapshots), nothing in between. */
 #include "arm.h"
 #include "arm_step.h"
+
+#include <string.h>
 
 #include "anneal.h"
 #include "energy.h"
@@ -33,7 +37,6 @@
 #define CORR_SIGMA_LIM_RAD (AT_R(1.0) * AT_DEG)
 /* With the forearm rotation held (--pron fixed) its offset is pinned. */
 #define CORR_PINNED_RAD AT_R(1e-6)
-#define CORR_SEED_ITERS 5u
 /* The annealer's temperature at k = 0, energy units (one residual of 1σ). Assumed. */
 #define CORR_ANNEAL_T0 AT_R(1.0)
 /* A mode the annealer finds replaces the seed's only when clearly better: by 9 units of
@@ -124,6 +127,7 @@ void at_correction_step(at_arm *a, const arm_in *in, int resting, at_real dt, ar
         return;
 
     at_energy_params p;
+    memset(&p, 0, sizeof p); /* every field, the arrays at_energy_prepare fills too */
     p.L1 = s->upper_arm_m;
     p.ls = s->forearm_m - s->sensor_from_wrist_m;
     p.snap = a->win;
@@ -137,12 +141,16 @@ void at_correction_step(at_arm *a, const arm_in *in, int resting, at_real dt, ar
     p.sigma_lim_rad = CORR_SIGMA_LIM_RAD;
     p.elbow_min_rad = AT_ARM_ELBOW_MIN_RAD;
     p.elbow_max_rad = AT_ARM_ELBOW_MAX_RAD;
-    p.pron_min_rad = s->estimate_pron ? AT_ARM_PRON_MIN_RAD : AT_R(-10.0);
-    p.pron_max_rad = s->estimate_pron ? AT_ARM_PRON_MAX_RAD : AT_R(10.0);
+    /* a held forearm rotation is the start posture's, inside its range: no limit row */
+    p.pron_min_rad = s->estimate_pron ? AT_ARM_PRON_MIN_RAD : -AT_PI;
+    p.pron_max_rad = s->estimate_pron ? AT_ARM_PRON_MAX_RAD : AT_PI;
 
-    /* eq. (7): the local minimum next to the filter's estimate */
+    /* eq. (7): the local minimum next to the filter's estimate (seed_iterations 0: the
+     * search starts at the filter's estimate itself) */
     at_real v[2] = {AT_R(0.0), AT_R(0.0)};
-    at_seed_result sr = at_seed_run(s->seeder, a->nlopt, &p, v, CORR_SEED_ITERS);
+    at_seed_result sr = {anneal_energy(v, &p), 0u, AT_OK};
+    if (s->seed_iterations)
+        sr = at_seed_run(s->seeder, a->nlopt, &p, v, s->seed_iterations);
     /* the global search: fast annealing from the seed over elbow arcs of step_min..step_max
      * (metres of elbow travel, so radians ×1/L1), both unknowns or θ alone */
     at_anneal_params ap;
@@ -151,10 +159,13 @@ void at_correction_step(at_arm *a, const arm_in *in, int resting, at_real dt, ar
     ap.step_max_m = s->anneal_step_max_m;
     ap.t0 = CORR_ANNEAL_T0;
     ap.patience = 0u;
-    at_real scale[2] = {AT_R(1.0) / p.L1, AT_R(1.0) / p.L1};
     at_real va[2] = {v[0], v[1]};
-    at_anneal_result ar = at_anneal_run(&ap, anneal_energy, &p, s->estimate_pron ? 2u : 1u,
-                                        va, scale, sr.energy, &a->rng);
+    at_anneal_result ar = {sr.energy, 0u, 0u};
+    if (ap.max_iter) {
+        const at_real scale[2] = {AT_R(1.0) / p.L1, AT_R(1.0) / p.L1};
+        ar = at_anneal_run(&ap, anneal_energy, &p, s->estimate_pron ? 2u : 1u, va, scale,
+                           sr.energy, &a->rng);
+    }
     at_real E = sr.energy;
     if (ar.energy < sr.energy - CORR_JUMP_E) {
         v[0] = va[0];

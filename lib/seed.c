@@ -5,13 +5,13 @@
 
 #define N AT_ENERGY_NX
 #define M AT_ENERGY_NRES
-#define AT_SEED_E_DONE AT_R(1e-10) /* m² */
+#define AT_SEED_E_DONE AT_R(1e-10) /* energy units (dimensionless) */
 
-/* Solves A·x = b for a symmetric positive definite 6×6 A by Cholesky, in place on copies;
+/* Solves A·x = b for a symmetric positive definite N×N A (N = AT_ENERGY_NX) by Cholesky, in place on copies;
  * 0 on success, -1 when A is not positive definite (the caller raises the damping). */
 static int solve_spd(const at_real A[N * N], const at_real b[N], at_real x[N])
 {
-    at_real L[N * N];
+    at_real L[N * N] = {AT_R(0.0)};
     for (int i = 0; i < N; i++) {
         for (int j = 0; j <= i; j++) {
             at_real s = A[i * N + j];
@@ -26,7 +26,7 @@ static int solve_spd(const at_real A[N * N], const at_real b[N], at_real x[N])
             }
         }
     }
-    at_real y[N];
+    at_real y[N] = {AT_R(0.0)};
     for (int i = 0; i < N; i++) {
         at_real s = b[i];
         for (int k = 0; k < i; k++)
@@ -51,8 +51,7 @@ at_seed_result at_seed_lm(const at_energy_params *p, at_real v[N], unsigned max_
     at_real E = AT_R(0.0);
     for (int i = 0; i < M; i++)
         E += r[i] * r[i];
-    /* E ≥ 0: a start within AT_SEED_E_DONE of zero is already a minimiser (every residual
-     * is below 10 µm, a tenth of the annealer's smallest step); no iteration */
+    /* E ≥ 0: a start within AT_SEED_E_DONE of zero is already a minimiser; no iteration */
     if (E <= AT_SEED_E_DONE) {
         res.energy = E;
         return res;
@@ -77,7 +76,7 @@ at_seed_result at_seed_lm(const at_energy_params *p, at_real v[N], unsigned max_
         at_real step2 = AT_R(0.0);
         /* a few damping retries per iteration keep the cost bounded */
         for (int tries = 0; tries < 4 && !accepted; tries++) {
-            at_real Ad[N * N], dx[N], vn[N], rn[M];
+            at_real Ad[N * N], dx[N] = {AT_R(0.0)}, vn[N], rn[M];
             for (int i = 0; i < N * N; i++)
                 Ad[i] = A[i];
             for (int i = 0; i < N; i++)

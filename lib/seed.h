@@ -14,7 +14,7 @@ typedef struct at_seed_result {
     at_status status;     /* AT_OK, AT_ERR_SOLVER (NLopt failure: v left as given) */
 } at_seed_result;
 
-/* Built-in LM: at most max_iter iterations (each one 6×6 Cholesky solve, up to 4 damping
+/* Built-in LM: at most max_iter iterations (each one 2×2 Cholesky solve, up to 4 damping
  * retries); v is the start on entry and the minimiser on return. */
 at_seed_result at_seed_lm(const at_energy_params *p, at_real v[AT_ENERGY_NX],
                           unsigned max_iter);

@@ -4,7 +4,8 @@
 # absolute bound AND at least GAIN cm better than method 3 (the elbow filter alone), so the
 # test fails when the correction changes nothing or makes things worse. Checked by hand to
 # FAIL with the seeding removed (lib/correction.c: the LM step skipped, the search started
-# at the filter's estimate): the measured values are in the comments, "nominal -> no LM".
+# at the filter's estimate; the same as --seed-iterations 0, which is checked here too): the
+# measured values are in the comments, "method 2 vs method 3 -> no LM".
 # Removing the annealing does not fail it: in windows the chain explains the annealer finds
 # no better mode than the seed (README "Method 2 against the estimator").
 # Seeds are not those of bench/tasks.sh (101-109), which reports the README's figures.
@@ -18,14 +19,16 @@ trap 'rm -rf "$W"' EXIT INT TERM
 fails=0
 checks=0
 jget() { grep "^  \"$2\":" "$1" | tr ',{}' '\n\n\n' | sed -n "s/^ *\"$3\": *\(.*\)$/\1/p" | head -n 1; }
-# wrist NAME METHOD: mean wrist error (m) of method METHOD on trial NAME, or "" on failure
+# wrist NAME METHOD [ARGS]: mean wrist error (m) of method METHOD on trial NAME, or ""
 wrist() {
-    out=$W/$1-$2
-    "$DUMP" --file "$W/$1.xbus" --method "$2" --pron estimate >"$out.csv" 2>"$out.err" &&
+    out=$W/$1-$2$(echo "${3:-}" | tr -c 'a-z0-9\n' _)
+    # shellcheck disable=SC2086
+    "$DUMP" --file "$W/$1.xbus" --method "$2" --pron estimate ${3:-} >"$out.csv" 2>"$out.err" &&
         "$EVAL" --estimate "$out.csv" --truth "$W/$1.truth.csv" --skip 3 --format json \
             >"$out.json" 2>"$out.eerr" && jget "$out.json" wrist mean_m
 }
-# case NAME "SIM ARGS" MAX_CM GAIN_CM
+# case NAME "SIM ARGS" MAX_CM GAIN_CM SEED_GAIN_CM: method 2 within MAX_CM, better by GAIN_CM
+# than method 3 and by SEED_GAIN_CM than method 2 with its seeding off (--seed-iterations 0)
 case_() {
     # shellcheck disable=SC2086
     if ! "$SIM" $2 --output "$W/$1.xbus" --truth "$W/$1.truth.csv" 2>"$W/$1.sim.err"; then
@@ -35,17 +38,18 @@ case_() {
     fi
     m3=$(wrist "$1" chain)
     m2=$(wrist "$1" annealed)
-    if awk -v a="$m2" -v c="$m3" -v m="$3" -v g="$4" 'BEGIN {
-        if (a == "" || c == "" || a != a + 0 || c != c + 0) exit 1
-        exit !(a * 100 <= m && (c - a) * 100 >= g) }'; then
+    m2s=$(wrist "$1" annealed "--seed-iterations 0")
+    if awk -v a="$m2" -v c="$m3" -v n="$m2s" -v m="$3" -v g="$4" -v gs="$5" 'BEGIN {
+        if (a == "" || c == "" || n == "" || a != a + 0 || c != c + 0 || n != n + 0) exit 1
+        exit !(a * 100 <= m && (c - a) * 100 >= g && (n - a) * 100 >= gs) }'; then
         checks=$((checks + 1))
-        echo "ok   $1: method 2 $(awk -v a="$m2" 'BEGIN { printf "%.2f", a * 100 }') cm <= $3, method 3 $(awk -v a="$m3" 'BEGIN { printf "%.2f", a * 100 }') cm (gain >= $4)"
+        echo "ok   $1: method 2 $(awk -v a="$m2" 'BEGIN { printf "%.2f", a * 100 }') cm <= $3; method 3 $(awk -v a="$m3" 'BEGIN { printf "%.2f", a * 100 }'), seeding off $(awk -v a="$m2s" 'BEGIN { printf "%.2f", a * 100 }') cm (worse by >= $4, $5)"
     else
-        echo "FAIL $1: method 2 '$m2' m (want <= $3 cm), method 3 '$m3' m (want method 2 better by >= $4 cm)" >&2
+        echo "FAIL $1: method 2 '$m2' m (want <= $3 cm), method 3 '$m3' m, seeding off '$m2s' m (want worse by >= $4, $5 cm)" >&2
         fails=$((fails + 1))
     fi
 }
-case_ drink "--pattern drink --duration 60 --seed 701" 7.5 1.0   # 6.98 vs 8.63 -> no LM 8.16
-case_ comb "--pattern comb --duration 60 --seed 704" 12.5 1.5    # 11.33 vs 14.18 -> no LM 12.12
+case_ drink "--pattern drink --duration 60 --seed 701" 7.5 1.0 0.8   # 6.98 vs 8.63 -> no LM 8.16
+case_ comb "--pattern comb --duration 60 --seed 704" 12.5 1.5 0.4    # 11.33 vs 14.18 -> no LM 12.12
 echo "correction_cli: $checks checks passed, $fails failed"
 [ "$fails" -eq 0 ]

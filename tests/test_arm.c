@@ -85,6 +85,7 @@ START_TEST(test_defaults)
     ck_assert_int_eq(s.method, AT_METHOD_ANNEALED);
     ck_assert_int_eq(s.seeder, AT_SEEDER_BUILTIN);
     ck_assert_uint_eq(s.anneal_iterations, 50u);
+    ck_assert_uint_eq(s.seed_iterations, 5u);
     ck_assert_double_eq_tol(s.anneal_step_min_m, 0.005, 1e-8); /* float: 0.1 to 1.5e-9 */
     ck_assert_double_eq_tol(s.anneal_step_max_m, 0.1, 1e-8);
     ck_assert_uint_eq(s.rng_seed, 1u);
@@ -122,7 +123,7 @@ START_TEST(test_check_rejects)
     case 7: s.side = (at_side)2; break;
     case 8: s.method = (at_method)3; break;
     case 9: s.seeder = (at_seeder)9; break;
-    case 10: s.anneal_iterations = 0u; break;
+    case 10: s.seed_iterations = 21u; break;
     case 11: s.anneal_iterations = 51u; break;
     case 12: s.anneal_step_min_m = AT_R(0.0); break;
     case 13: s.anneal_step_min_m = AT_R(0.09); s.anneal_step_max_m = AT_R(0.05); break; /* min > max */

@@ -99,6 +99,8 @@ static void usage(FILE *f)
             "  --pron fixed|estimate  one sensor, methods 2 and 3: the forearm rotation held\n"
             "                       at the start posture's (default) or estimated (README)\n"
             "  --seed N             annealer random seed (default %u)\n"
+            "  --seed-iterations N --anneal-iterations N   method 2's LM seeding (0-20,\n"
+            "                       default 5) and annealing (0-50, default 50); 0 = off\n"
             "Calibration:\n"
             "  --calibrate-elbow REC   find R_FS from a recording: start posture held still\n"
             "                       (>= 2 s), then elbow flexion/extension, upper arm still\n"
@@ -230,6 +232,8 @@ enum {
     OPT_GYRO_TIMING,
     OPT_INTEGRATOR,
     OPT_SEED,
+    OPT_SEED_ITERATIONS,
+    OPT_ANNEAL_ITERATIONS,
     OPT_VERSION,
     OPT_SENSOR_RANGE,
     OPT_MT_EXPORT,
@@ -270,6 +274,8 @@ static const struct option long_opts[] = {
     {"gyro-timing", required_argument, NULL, OPT_GYRO_TIMING},
     {"integrator", required_argument, NULL, OPT_INTEGRATOR},
     {"seed", required_argument, NULL, OPT_SEED},
+    {"seed-iterations", required_argument, NULL, OPT_SEED_ITERATIONS},
+    {"anneal-iterations", required_argument, NULL, OPT_ANNEAL_ITERATIONS},
     {"sensor-range", required_argument, NULL, OPT_SENSOR_RANGE},
     {"mt-export", required_argument, NULL, OPT_MT_EXPORT},
     {"list-sensors", no_argument, NULL, OPT_LIST_SENSORS},
@@ -485,6 +491,17 @@ static int handle_option(int id, const char *v, options *o)
         if (parse_uint(v, &seed) != 0)
             return bad_value(id, v, "a whole number");
         o->cfg.arm.rng_seed = seed;
+        break;
+    }
+    case OPT_SEED_ITERATIONS:
+    case OPT_ANNEAL_ITERATIONS: {
+        unsigned n, max = id == OPT_SEED_ITERATIONS ? 20u : 50u;
+        if (parse_uint(v, &n) != 0 || n > max)
+            return bad_value(id, v, id == OPT_SEED_ITERATIONS ? "0 to 20" : "0 to 50");
+        if (id == OPT_SEED_ITERATIONS)
+            o->cfg.arm.seed_iterations = n;
+        else
+            o->cfg.arm.anneal_iterations = n;
         break;
     }
     case OPT_SENSOR_RANGE: {

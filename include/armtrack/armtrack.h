@@ -111,7 +111,10 @@ typedef struct at_arm_settings {
     at_side side;
     at_method method;
     at_seeder seeder;
-    unsigned anneal_iterations;   /**< at most 50 (the paper: fewer than 50) */
+    unsigned anneal_iterations;   /**< method 2's annealing: at most 50 (the paper: fewer
+                                       than 50); 0 turns the annealing off */
+    unsigned seed_iterations;     /**< method 2's LM seeding iterations, at most 20
+                                       (default 5); 0 turns the seeding off */
     at_real anneal_step_min_m;    /**< smallest annealing move, metres of elbow travel
                                        (default 0.005; the paper's 0.01 cm moved a wrist) */
     at_real anneal_step_max_m;    /**< largest move (default 0.1 = 22° at L1 0.26 m) */
