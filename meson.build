@@ -26,6 +26,7 @@ build_conf.set('AT_QUEUE_LEN', get_option('queue_len'))
 build_conf.set('AT_MAX_SENSORS', get_option('max_sensors'))
 build_conf.set('AT_HAVE_NLOPT', nlopt_dep.found() ? 1 : 0)
 build_conf.set('AT_HAVE_TWO_SENSOR', get_option('two_sensor') ? 1 : 0)
+build_conf.set('AT_HAVE_CORRECTION', get_option('correction') ? 1 : 0)
 
 inc = include_directories('include', 'lib')
 subdir('include/armtrack')   # puts at_build.h where <armtrack/at_build.h> finds it

@@ -16,7 +16,8 @@ cd "$root"
 opts=(--buildtype=minsize -Db_staticpic=false -Dembedded=true -Dscalar=float
       -Dpayload_max=255 -Dqueue_len=4 -Dmax_sensors=2 -Dnlopt=disabled
       -Dserialport=disabled -Dtests=disabled -Dtools=disabled
-      -Dtwo_sensor=${AT_CROSS_TWO_SENSOR:-false})  # the aim is for one sensor; =true sizes the two-sensor build
+      -Dtwo_sensor=${AT_CROSS_TWO_SENSOR:-false}  # the aim is for one sensor; =true sizes the two-sensor build
+      -Dcorrection=${AT_CROSS_CORRECTION:-false})  # the firmware runs method 3; =true sizes method 2 in
 FLASH_AIM=32768
 RAM_AIM=4096
 

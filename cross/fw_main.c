@@ -18,11 +18,33 @@ static at_tracker tracker;       /* the whole tracker state, in .bss */
 volatile at_pose_fixed fw_pose;  /* where the application would read the pose */
 volatile int32_t fw_error;
 
-int main(void)
+/* Once at start-up; its own (not inlined) frame, so the configuration's ~200 bytes are off
+ * the stack while the loop runs (the worst-case stack is main's frame plus its deepest
+ * call; cross/link_check.sh measures it). */
+static __attribute__((noinline)) at_status fw_init(void)
 {
     at_config cfg;
     at_config_default(&cfg);
-    at_status st = at_init(&tracker, &cfg);
+    cfg.arm.method = AT_METHOD_CHAIN; /* method 3: the one within 20k instructions a sample */
+    return at_init(&tracker, &cfg);
+}
+
+/* Reads the pose back after a step (not inlined either: its at_pose_fixed is on the stack
+ * beside at_step's chain, not beneath it). */
+static __attribute__((noinline)) void fw_publish(void)
+{
+    at_pose_fixed p;
+    if (at_get_pose_fixed(&tracker, &p) == AT_OK) {
+        for (int i = 0; i < 3; i++)
+            fw_pose.wrist_um[i] = p.wrist_um[i];
+        fw_pose.elbow_flex_mdeg = p.elbow_flex_mdeg;
+        fw_pose.flags = p.flags;
+    }
+}
+
+int main(void)
+{
+    at_status st = fw_init();
     if (st != AT_OK) {
         fw_error = st;
         for (;;) {
@@ -37,15 +59,8 @@ int main(void)
         st = at_feed_bytes(&tracker, rx, n, &queued);
         if (st != AT_OK)
             fw_error = st;
-        while ((st = at_step(&tracker)) == AT_OK) {
-            at_pose_fixed p;
-            if (at_get_pose_fixed(&tracker, &p) == AT_OK) {
-                for (int i = 0; i < 3; i++)
-                    fw_pose.wrist_um[i] = p.wrist_um[i];
-                fw_pose.elbow_flex_mdeg = p.elbow_flex_mdeg;
-                fw_pose.flags = p.flags;
-            }
-        }
+        while ((st = at_step(&tracker)) == AT_OK)
+            fw_publish();
         if (st != AT_NO_SAMPLE)
             fw_error = st;
     }

@@ -10,10 +10,18 @@
 #   RISC-V:     -nostdlib: only the core, cross/shim (libatshim.a) and libgcc; any other
 #               library need is an undefined symbol, i.e. a link error.
 # It also reports what the linked firmware takes: flash (.text + .rodata + .data) and RAM
-# (.data + .bss, the stack not included) split by where the code comes from.
+# (.data + .bss) split by where the code comes from, and the worst-case stack from
+# Reset_Handler down (cross/stack_depth.py over the .ci call graphs, the C library's and
+# libgcc's frames from the image's disassembly).
+#
+# The Cortex-M4F one-sensor firmware must fit the aims: flash (text + data of the image)
+# <= AT_FW_FLASH_MAX (32768) and RAM (data + bss + worst-case stack) <= AT_FW_RAM_MAX
+# (4096); over either is a failure. Not held to them: AT_CROSS_TWO_SENSOR=true or
+# AT_CROSS_CORRECTION=true (cross/build.sh sizing the larger builds), and RISC-V (reported).
 #
 # Usage: cross/link_check.sh [cortex-m4f] [riscv]   (builds the core first if needed)
-# Exit: 0 clean, 1 forbidden symbol or link failure, 77 no cross compiler / no tracker.c.
+# Exit: 0 clean, 1 forbidden symbol, link failure or an aim exceeded, 77 no cross compiler /
+# no tracker.c.
 set -uo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
@@ -25,6 +33,12 @@ if [ ! -f lib/tracker.c ]; then
   echo "link_check: SKIP: lib/tracker.c does not exist yet (nothing to link at_init against)"
   exit 77
 fi
+
+FLASH_MAX=${AT_FW_FLASH_MAX:-32768}
+RAM_MAX=${AT_FW_RAM_MAX:-4096}
+held=1
+[ "${AT_CROSS_TWO_SENSOR:-false}" = true ] && held=0
+[ "${AT_CROSS_CORRECTION:-false}" = true ] && held=0
 
 FORBIDDEN='^_?_?(malloc|free|calloc|realloc|reallocf|memalign|posix_memalign|aligned_alloc|_malloc_r|_free_r|_calloc_r|_realloc_r|_sbrk|sbrk|_sbrk_r|printf|fprintf|sprintf|snprintf|vprintf|vfprintf|vsprintf|vsnprintf|_printf_r|_vfprintf_r|_svfprintf_r|_vfiprintf_r|iprintf|siprintf|puts|_puts_r|fputs|putchar|fputc|putc|fopen|fclose|fdopen|fread|fwrite|fflush|fseek|ftell|scanf|sscanf|fscanf|getchar|fgets|gets|perror|_write|_write_r|_read|_read_r|_open|_close|_lseek|_fstat|_isatty|__sinit|__sfp|_fwalk|__swsetup_r|__smakebuf_r|stdout|stderr|stdin|abort|exit|_exit|atexit|__register_exitproc)$'
 
@@ -52,9 +66,11 @@ for target in "${targets[@]}"; do
   out=$dir/fw_link
   mkdir -p $out
   objs=($out/fw_main.o)
-  $tp-gcc "${cflags[@]}" -c cross/fw_main.c -o $out/fw_main.o || { status=1; continue; }
+  rm -f $out/*.ci
+  $tp-gcc "${cflags[@]}" -fcallgraph-info=su -c cross/fw_main.c -o $out/fw_main.o ||
+    { status=1; continue; }
   if [ $target = cortex-m4f ]; then
-    $tp-gcc "${cflags[@]}" -c cross/qemu/startup.c -o $out/startup.o &&
+    $tp-gcc "${cflags[@]}" -fcallgraph-info=su -c cross/qemu/startup.c -o $out/startup.o &&
     $tp-gcc "${cflags[@]}" -c cross/qemu/noexit.c -o $out/noexit.o || { status=1; continue; }
     objs+=($out/startup.o $out/noexit.o)
     link=("${arch[@]}" -nostartfiles --specs=nano.specs -T cross/qemu/mps2_an386.ld
@@ -143,6 +159,37 @@ for k in keys:
 print(f"{'TOTAL':24s} flash {sum(flash.values()):6d}   RAM {sum(ram.values()):6d}")
 PY
   $tp-size $out/fw.elf | sed 's/^/    /'
+  read -r text data bss < <($tp-size $out/fw.elf | awk 'NR == 2 {print $1, $2, $3}')
+  flash=$((text + data))
+  entry=main
+  [ $target = cortex-m4f ] && entry=Reset_Handler
+  echo "    worst-case stack (cross/stack_depth.py, from $entry):"
+  python3 cross/stack_depth.py --elf $out/fw.elf --objdump $tp-objdump $dir $entry \
+    >$out/stack.txt 2>&1 || { sed 's/^/      /' $out/stack.txt; status=1; continue; }
+  sed 's/^/      /' $out/stack.txt
+  stack=$(awk '/deepest entry point/ {print $4}' $out/stack.txt)
+  if grep -q WARNING $out/stack.txt || [ -z "$stack" ]; then
+    echo "    FAILED: no static stack bound (recursion or a dynamic frame, see above)"
+    status=1
+    continue
+  fi
+  ram=$((data + bss + stack))
+  printf '    firmware: flash %d of %d bytes; RAM %d (data + bss %d + stack %d) of %d bytes\n' \
+    $flash $FLASH_MAX $ram $((data + bss)) $stack $RAM_MAX
+  if [ $target = cortex-m4f ] && [ $held -eq 1 ]; then
+    if [ $flash -gt $FLASH_MAX ]; then
+      echo "    FAILED: flash over the aim by $((flash - FLASH_MAX)) bytes"
+      status=1
+    fi
+    if [ $ram -gt $RAM_MAX ]; then
+      echo "    FAILED: RAM (state + worst-case stack) over the aim by $((ram - RAM_MAX)) bytes"
+      status=1
+    fi
+    [ $flash -le $FLASH_MAX ] && [ $ram -le $RAM_MAX ] && echo "    ok: within the aims"
+  else
+    echo "    (not held to the aims: $target, two_sensor=${AT_CROSS_TWO_SENSOR:-false}," \
+      "correction=${AT_CROSS_CORRECTION:-false})"
+  fi
 done
 [ $ran -eq 0 ] && [ $status -eq 0 ] && exit 77
 [ $status -eq 0 ] && echo "link_check: ok" || echo "link_check: FAILED"

@@ -30,7 +30,8 @@ void at_arm_settings_default(at_arm_settings *s)
     for (int i = 0; i < 5; i++)
         s->start_pose_rad[i] = AT_R(0.0);
     s->side = AT_SIDE_RIGHT;
-    s->method = AT_METHOD_ANNEALED;
+    /* without method 2 built in (-Dcorrection=false) the default is method 3 */
+    s->method = AT_HAVE_CORRECTION ? AT_METHOD_ANNEALED : AT_METHOD_CHAIN;
     s->seeder = AT_SEEDER_BUILTIN;
     s->anneal_iterations = AT_ANNEAL_MAX_ITER;
     s->anneal_step_min_m = AT_R(0.0001);
@@ -88,6 +89,10 @@ at_status at_arm_check(const at_arm_settings *s)
     if (s->seeder == AT_SEEDER_NLOPT)
         return AT_ERR_UNSUPPORTED;
 #endif
+#if !AT_HAVE_CORRECTION
+    if (s->method == AT_METHOD_ANNEALED)
+        return AT_ERR_UNSUPPORTED; /* built with -Dcorrection=false */
+#endif
     return AT_OK;
 }
 
@@ -101,15 +106,21 @@ at_status at_arm_init(at_arm *a, const at_arm_settings *s)
     if (st != AT_OK)
         return st;
     a->set = *s;
+#if AT_HAVE_CORRECTION
     a->rng = at_anneal_seed(s->rng_seed);
+#else
+    a->rng = s->rng_seed;
+#endif
     a->nlopt = (void *)0;
     for (int i = 0; i < 5; i++)
         a->last_angles[i] = s->start_pose_rad[i];
     at_m3_identity(a->R_prev);
     a->have_prev = 0;
     at_elbow_filter_reset(a, s->start_pose_rad[3]);
+#if AT_HAVE_CORRECTION
     if (s->method == AT_METHOD_ANNEALED && s->seeder == AT_SEEDER_NLOPT)
         return at_seed_create(s->seeder, &a->nlopt);
+#endif
     return AT_OK;
 }
 
@@ -117,7 +128,9 @@ void at_arm_free(at_arm *a)
 {
     if (!a)
         return;
+#if AT_HAVE_CORRECTION
     at_seed_destroy(a->set.seeder, a->nlopt);
+#endif
     a->nlopt = (void *)0;
 }
 
@@ -137,6 +150,48 @@ static void step_kinematic(const at_arm *a, const arm_in *in, arm_out *out)
     out->pron = s->start_pose_rad[4];
     at_arm_hinge_frame(in->R_wf, out->pron, out->R_wf);
     out->feedback = 0;
+}
+
+/* The forearm's angular velocity from R_WF and the previous R_WF (see at_arm_step). Kept
+ * out of line, as is start_posture_out(): their matrices then sit beside the estimator's
+ * call chain on the stack rather than beneath it (a firmware's RAM is state + deepest
+ * chain). */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static void forearm_rate(const at_arm *a, const at_fusion *f, arm_in *in, at_real dt, int left)
+{
+    at_real dR[9], hi_w[3];
+    at_m3_mul_nt(dR, in->R_wf, a->R_prev);
+    at_m3_to_rotvec(in->omega, dR);
+    at_v3_scale(in->omega, in->omega, AT_R(1.0) / dt);
+    at_m3_apply(hi_w, f->R_ws, f->w_higher);
+    in->omega[0] -= left ? -hi_w[0] : hi_w[0];
+    in->omega[1] -= hi_w[1];
+    in->omega[2] -= left ? -hi_w[2] : hi_w[2];
+}
+
+/* The initial rest: the start posture, and every estimator restarts from it. */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static void start_posture_out(at_arm *a, arm_out *out)
+{
+    const at_arm_settings *s = &a->set;
+    at_real Rf[9], Ru[9];
+    at_arm_frames(s->start_pose_rad, Ru, Rf);
+    at_m3_copy(out->R_wf, Rf);
+    at_arm_positions(s->upper_arm_m, s->forearm_m, s->start_pose_rad, out->elbow,
+                     out->wrist);
+    at_real x[3];
+    at_m3_column(x, Rf, 0);
+    for (int i = 0; i < 3; i++)
+        out->sensor[i] = out->wrist[i] - s->sensor_from_wrist_m * x[i];
+    out->pron = s->start_pose_rad[4];
+    out->sigma_m = AT_R(0.0);
+    at_elbow_filter_reset(a, s->start_pose_rad[3]);
+    for (int i = 0; i < 5; i++)
+        a->last_angles[i] = s->start_pose_rad[i];
 }
 
 void at_arm_step(at_arm *a, at_fusion *f, at_real dt, at_pose *pose)
@@ -169,16 +224,8 @@ void at_arm_step(at_arm *a, at_fusion *f, at_real dt, at_pose *pose)
      * mean error with them in. A left arm is computed in the mirror image, where ω, a
      * pseudovector, is −M·ω. */
     at_v3_set(in.omega, AT_R(0.0), AT_R(0.0), AT_R(0.0));
-    if (a->have_prev && dt > AT_R(0.0)) {
-        at_real dR[9], hi_w[3];
-        at_m3_mul_nt(dR, in.R_wf, a->R_prev);
-        at_m3_to_rotvec(in.omega, dR);
-        at_v3_scale(in.omega, in.omega, AT_R(1.0) / dt);
-        at_m3_apply(hi_w, f->R_ws, f->w_higher);
-        in.omega[0] -= left ? -hi_w[0] : hi_w[0];
-        in.omega[1] -= hi_w[1];
-        in.omega[2] -= left ? -hi_w[2] : hi_w[2];
-    }
+    if (a->have_prev && dt > AT_R(0.0))
+        forearm_rate(a, f, &in, dt, left);
     at_m3_copy(a->R_prev, in.R_wf);
     a->have_prev = 1;
 
@@ -190,23 +237,11 @@ void at_arm_step(at_arm *a, at_fusion *f, at_real dt, at_pose *pose)
     out.pron = AT_R(0.0);
     out.sigma_m = (at_real)NAN;
     if (!f->initialised) {
-        /* the initial rest: the start posture, and every estimator restarts from it */
-        at_real Rf[9], Ru[9];
-        at_arm_frames(s->start_pose_rad, Ru, Rf);
-        at_m3_copy(out.R_wf, Rf);
-        at_arm_positions(s->upper_arm_m, s->forearm_m, s->start_pose_rad, out.elbow,
-                         out.wrist);
-        at_real x[3];
-        at_m3_column(x, Rf, 0);
-        for (int i = 0; i < 3; i++)
-            out.sensor[i] = out.wrist[i] - s->sensor_from_wrist_m * x[i];
-        out.pron = s->start_pose_rad[4];
-        out.sigma_m = AT_R(0.0);
-        at_elbow_filter_reset(a, s->start_pose_rad[3]);
-        for (int i = 0; i < 5; i++)
-            a->last_angles[i] = s->start_pose_rad[i];
+        start_posture_out(a, &out);
+#if AT_HAVE_CORRECTION
     } else if (s->method == AT_METHOD_ANNEALED) {
         at_correction_step(a, &in, f->at_rest, dt, &out);
+#endif
     } else if (s->method == AT_METHOD_CHAIN) {
         at_elbow_filter_step(a, &in, f->at_rest, dt, &out);
     } else {

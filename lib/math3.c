@@ -441,4 +441,61 @@ float at_tanf(float x)
     float s = sin_poly(r), c = cos_poly(r);
     return (q & 1) ? -c / s : s / c;
 }
+/* atan(t) for 0 ≤ t ≤ 1: above tan(π/8), atan t = π/4 + atan((t − 1)/(t + 1)) brings the
+ * argument to |u| ≤ tan(π/8) = 0.4142; there the Taylor series u − u³/3 + u⁵/5 − …,
+ * truncated where the next term (u¹⁹/19 ≤ 2.8e-9) is below 3e-9 as for sin/cos above. */
+static float atan_01(float t)
+{
+    float off = 0.0f;
+    if (t > 0.41421356f) {
+        t = (t - 1.0f) / (t + 1.0f);
+        off = 0.785398163397448310f;
+    }
+    float z = t * t;
+    float p = 1.0f / 17.0f;
+    p = -1.0f / 15.0f + z * p;
+    p = 1.0f / 13.0f + z * p;
+    p = -1.0f / 11.0f + z * p;
+    p = 1.0f / 9.0f + z * p;
+    p = -1.0f / 7.0f + z * p;
+    p = 1.0f / 5.0f + z * p;
+    p = -1.0f / 3.0f + z * p;
+    return off + (t + t * z * p);
+}
+
+/* atan2 with C99's quadrants and signed zeros: the smaller of |x|, |y| over the larger
+ * through atan_01, then reflected (π/2 − a, π − a, the sign of y). Measured against double
+ * atan2 in test_math3. */
+float at_atan2f(float y, float x)
+{
+    if (isnan(x) || isnan(y))
+        return x + y;
+    float ax = fabsf(x), ay = fabsf(y);
+    if (isinf(ax) && isinf(ay))
+        ax = ay = 1.0f; /* the diagonal: ±π/4, ±3π/4 */
+    float a;
+    if (ay <= ax)
+        a = ax > 0.0f ? atan_01(ay / ax) : 0.0f;
+    else
+        a = 1.57079632679489662f - atan_01(ax / ay);
+    if (signbit(x))
+        a = 3.14159265358979324f - a;
+    return signbit(y) ? -a : a;
+}
+
+/* asin and acos through atan2 of the sine and cosine; (1 − x)(1 + x) rather than 1 − x²
+ * keeps the relative accuracy near |x| = 1. Beyond [−1, 1]: NaN, as libm's. */
+float at_asinf(float x)
+{
+    if (!(fabsf(x) <= 1.0f))
+        return (x - x) / (x - x);
+    return at_atan2f(x, sqrtf((1.0f - x) * (1.0f + x)));
+}
+
+float at_acosf(float x)
+{
+    if (!(fabsf(x) <= 1.0f))
+        return (x - x) / (x - x);
+    return at_atan2f(sqrtf((1.0f - x) * (1.0f + x)), x);
+}
 #endif

@@ -15,9 +15,10 @@
 #define at_sin at_sinf
 #define at_cos at_cosf
 #define at_tan at_tanf
-#define at_atan2 atan2f
-#define at_asin asinf
-#define at_acos acosf
+/* and atan2/asin/acos (newlib's pull 1.7 KB and errno's reentrancy block into RAM) */
+#define at_atan2 at_atan2f
+#define at_asin at_asinf
+#define at_acos at_acosf
 #define at_fabs fabsf
 #define at_exp expf
 #define at_log logf
@@ -41,6 +42,9 @@
 float at_sinf(float x);
 float at_cosf(float x);
 float at_tanf(float x);
+float at_atan2f(float y, float x);
+float at_asinf(float x);
+float at_acosf(float x);
 #endif
 
 #define AT_PI AT_R(3.14159265358979323846)

@@ -3,9 +3,14 @@ core_modules = ['status', 'math3', 'xbus_frame', 'xbus_decode', 'xbus_encode', '
                 'prefilter', 'hardiron', 'orient', 'integrate', 'fusion',
                 'arm', 'kinematics', 'elbow_filter', 'correction', 'energy', 'seed', 'anneal',
                 'register', 'twosensor', 'calib', 'tracker', 'session']
+# -Dcorrection=false: a firmware leaves method 2's modules out (nothing else calls them); a
+# host build keeps compiling them for their unit tests.
+method2_modules = ['correction', 'energy', 'seed', 'anneal']
 core_src = []
 foreach m : core_modules
-  core_src += files(m + '.c')
+  if not (embedded and not get_option('correction') and m in method2_modules)
+    core_src += files(m + '.c')
+  endif
 endforeach
 nlopt_src = nlopt_dep.found() ? files('seed_nlopt.c') : []
 

@@ -45,9 +45,17 @@ typedef char at_queue_entry_check[(sizeof(queued_sample) <= AT_QUEUE_ENTRY_MAX) 
 /* Which clock a stream's samples carry; fixed by the first sample. */
 enum clock_source { CLOCK_NONE = 0, CLOCK_TIME_S, CLOCK_FINE, CLOCK_COUNTER };
 
+/* What the tracker reads of its at_config after at_init (the fusion and the arm keep their
+ * own settings; a whole at_config here would be 200 bytes of a firmware's RAM twice). */
+typedef struct tracker_cfg {
+    at_model model;
+    at_real period_s;
+    unsigned forearm_sensor, upper_arm_sensor;
+} tracker_cfg;
+
 typedef struct tracker_state {
     uint32_t magic;
-    at_config cfg;
+    tracker_cfg cfg;
     at_xbus_parser parser;
     at_xbus_config xcfg;
     int have_xcfg;
@@ -153,22 +161,22 @@ at_status at_config_check(const at_config *cfg)
     return AT_OK;
 }
 
-static void start_estimate(tracker_state *s)
+static void start_estimate(tracker_state *s, const at_config *cfg)
 {
     if (s->cfg.model == AT_MODEL_ARM) {
         at_real R0[9], p0[3];
-        at_arm_start_sensor(&s->cfg.arm, R0, p0);
-        at_fusion_init(&s->fusion, &s->cfg.fusion, R0, p0);
+        at_arm_start_sensor(&cfg->arm, R0, p0);
+        at_fusion_init(&s->fusion, &cfg->fusion, R0, p0);
 #if AT_HAVE_TWO_SENSOR
         if (s->cfg.upper_arm_sensor != 0) {
-            at_fusion_init(&s->fusion_one, &s->cfg.fusion, R0, p0);
-            at_two_start_upper(&s->cfg.arm, R0, p0);
-            at_fusion_init(&s->fusion_upper, &s->cfg.fusion, R0, p0);
-            at_two_init(&s->two, &s->cfg.arm);
+            at_fusion_init(&s->fusion_one, &cfg->fusion, R0, p0);
+            at_two_start_upper(&cfg->arm, R0, p0);
+            at_fusion_init(&s->fusion_upper, &cfg->fusion, R0, p0);
+            at_two_init(&s->two, &cfg->arm);
         }
 #endif
     } else {
-        at_fusion_init(&s->fusion, &s->cfg.fusion, NULL, NULL);
+        at_fusion_init(&s->fusion, &cfg->fusion, NULL, NULL);
     }
 }
 
@@ -181,7 +189,10 @@ at_status at_init(at_tracker *t, const at_config *cfg)
     at_status st = at_config_check(cfg);
     if (st != AT_OK)
         return st;
-    s->cfg = *cfg;
+    s->cfg.model = cfg->model;
+    s->cfg.period_s = cfg->period_s;
+    s->cfg.forearm_sensor = cfg->forearm_sensor;
+    s->cfg.upper_arm_sensor = cfg->upper_arm_sensor;
     st = at_xbus_parser_init(&s->parser, s->rx_buf, sizeof s->rx_buf);
     if (st != AT_OK)
         return st;
@@ -191,7 +202,7 @@ at_status at_init(at_tracker *t, const at_config *cfg)
             return st;
     }
     s->nominal_dt_s = (double)cfg->period_s;
-    start_estimate(s);
+    start_estimate(s, cfg);
     s->magic = AT_TRACKER_MAGIC;
     return AT_OK;
 }
@@ -679,7 +690,7 @@ static void check_start_posture(tracker_state *s)
     at_real R0[9], p0[3], ma[3];
     if (f->init_count == 0)
         return;
-    at_arm_start_sensor(&s->cfg.arm, R0, p0);
+    at_arm_start_sensor(&s->arm.set, R0, p0);
     at_v3_scale(ma, f->init_acc_sum, AT_R(1.0) / (at_real)f->init_count);
     at_real n = at_v3_norm(ma);
     if (!(n > AT_R(0.0)))
@@ -711,14 +722,20 @@ at_status at_step(at_tracker *t)
         return AT_ERR_BAD_SAMPLE;
     }
 
-    at_pose pose;
-    memset(&pose, 0, sizeof pose);
+    uint32_t flags = 0;
     at_status st;
-    double dt = sample_interval(s, smp, &pose.flags, &st);
+    double dt = sample_interval(s, smp, &flags, &st);
     if (st != AT_OK) {
         s->stats.samples_rejected++;
         return st;
     }
+    /* The pose is built in place, not in a local (an at_pose on the stack is on the
+     * deepest call chain of a firmware); only the previous quaternion is needed below. */
+    const at_real q_prev[4] = {s->pose.q_ws[0], s->pose.q_ws[1], s->pose.q_ws[2],
+                               s->pose.q_ws[3]};
+    at_pose *pose = &s->pose;
+    memset(pose, 0, sizeof *pose);
+    pose->flags = flags;
     if (dt < 0.0) {
         s->t_s = 0.0; /* the first sample defines t = 0 */
         dt = s->nominal_dt_s > 0.0 ? s->nominal_dt_s : 0.01;
@@ -726,7 +743,7 @@ at_status at_step(at_tracker *t)
         s->t_s += dt;
     }
     if (gap_before)
-        pose.flags |= AT_FLAG_GAP;
+        pose->flags |= AT_FLAG_GAP;
     const at_real *mag = (smp->fields & AT_FIELD_MAG) && at_v3_finite(smp->mag) ? smp->mag : NULL;
     const int was_initialised = s->fusion.initialised;
     at_fusion_step(&s->fusion, smp->acc, smp->gyr, mag, (at_real)dt);
@@ -736,36 +753,35 @@ at_status at_step(at_tracker *t)
         check_start_posture(s);
 #if AT_HAVE_TWO_SENSOR
     if (s->cfg.model == AT_MODEL_ARM && s->cfg.upper_arm_sensor != 0 && !s->one_sensor) {
-        step_two(s, smp, mag, dt, &pose);
+        step_two(s, smp, mag, dt, pose);
     } else if (s->cfg.model == AT_MODEL_ARM && s->one_sensor) {
         if (!smp->up.valid)
             s->stats.upper_missing++;
-        fill_from_fusion(s, &s->fusion, &pose);
-        at_arm_step(&s->arm, &s->fusion, (at_real)dt, &pose);
+        fill_from_fusion(s, &s->fusion, pose);
+        at_arm_step(&s->arm, &s->fusion, (at_real)dt, pose);
     } else
 #endif
     {
-        fill_from_fusion(s, &s->fusion, &pose);
+        fill_from_fusion(s, &s->fusion, pose);
         if (s->cfg.model == AT_MODEL_ARM)
-            at_arm_step(&s->arm, &s->fusion, (at_real)dt, &pose);
+            at_arm_step(&s->arm, &s->fusion, (at_real)dt, pose);
     }
 #if AT_HAVE_TWO_SENSOR
     if (s->one_sensor) {
         s->stats.one_sensor_samples++;
-        pose.flags |= AT_FLAG_ONE_SENSOR;
+        pose->flags |= AT_FLAG_ONE_SENSOR;
     }
 #endif
     /* q and -q are the same rotation; at_q_from_m3 returns w >= 0, which flips the sign
      * whenever w crosses 0 (w is ~0 in the default start posture, R_WS = C0, so noise at
      * rest did it every few samples). Keep the hemisphere of the previous pose instead. */
-    if (s->have_pose && s->pose.q_ws[0] * pose.q_ws[0] + s->pose.q_ws[1] * pose.q_ws[1] +
-                                s->pose.q_ws[2] * pose.q_ws[2] + s->pose.q_ws[3] * pose.q_ws[3] <
+    if (s->have_pose && q_prev[0] * pose->q_ws[0] + q_prev[1] * pose->q_ws[1] +
+                                q_prev[2] * pose->q_ws[2] + q_prev[3] * pose->q_ws[3] <
                             AT_R(0.0))
         for (int i = 0; i < 4; i++)
-            pose.q_ws[i] = -pose.q_ws[i];
-    pose.t_s = s->t_s;
-    pose.sample_index = s->stats.samples_processed++;
-    s->pose = pose;
+            pose->q_ws[i] = -pose->q_ws[i];
+    pose->t_s = s->t_s;
+    pose->sample_index = s->stats.samples_processed++;
     s->have_pose = 1;
     return AT_OK;
 }

@@ -174,6 +174,65 @@ START_TEST(trigonometry_matches_libm)
 }
 END_TEST
 
+/* atan2, asin and acos as the library uses them (its own in float builds, libm's in double
+ * builds) against double libm: every direction on a fine circle and at radii from 1e-30 to
+ * 1e30, the axes, signed zeros, the infinite diagonal, asin/acos across [−1, 1] and their
+ * ends, and NaN in or an argument beyond ±1 → NaN out. */
+START_TEST(inverse_trigonometry_matches_libm)
+{
+    double worst_a = 0, worst_s = 0, worst_c = 0;
+    static const double radii[] = {1e-30, 1e-3, 1.0, 7.5, 1e30};
+    for (unsigned r = 0; r < sizeof radii / sizeof radii[0]; r++)
+        for (int i = -20000; i <= 20000; i++) {
+            double ang = i * (3.14159265358979 / 20000.0);
+            at_real y = (at_real)(radii[r] * sin(ang)), x = (at_real)(radii[r] * cos(ang));
+            double e = fabs((double)at_atan2(y, x) - atan2((double)y, (double)x));
+            worst_a = e > worst_a ? e : worst_a;
+        }
+    for (int i = -100000; i <= 100000; i++) {
+        at_real x = (at_real)(i * 1e-5);
+        double es = fabs((double)at_asin(x) - asin((double)x));
+        double ec = fabs((double)at_acos(x) - acos((double)x));
+        worst_s = es > worst_s ? es : worst_s;
+        worst_c = ec > worst_c ? ec : worst_c;
+    }
+    fprintf(stderr, "inverse trigonometry: atan2 %.2g, asin %.2g, acos %.2g (absolute)\n",
+            worst_a, worst_s, worst_c);
+#if AT_USE_FLOAT
+    /* float's own rounding of results near π is 1.2e-7; an asin/acos argument carries a
+     * relative 6e-8, which near |x| = 1 the steep slope turns into ~3e-4 in libm's too:
+     * both are compared on the same float argument, so only the algorithm's error counts */
+    ck_assert_double_lt(worst_a, 3e-7);
+    ck_assert_double_lt(worst_s, 3e-7);
+    ck_assert_double_lt(worst_c, 3e-7);
+#else
+    ck_assert_double_lt(worst_a, 1e-15);
+    ck_assert_double_lt(worst_s, 1e-15);
+    ck_assert_double_lt(worst_c, 1e-15);
+#endif
+    const double pi = 3.14159265358979324;
+    const double tol = AT_USE_FLOAT ? 3e-7 : 1e-15;
+    ck_assert_double_eq_tol((double)at_atan2(AT_R(0.0), AT_R(1.0)), 0.0, tol);
+    ck_assert_double_eq_tol((double)at_atan2(AT_R(1.0), AT_R(0.0)), pi / 2, tol);
+    ck_assert_double_eq_tol((double)at_atan2(AT_R(0.0), AT_R(-1.0)), pi, tol);
+    ck_assert_double_eq_tol((double)at_atan2(AT_R(-1.0), AT_R(0.0)), -pi / 2, tol);
+    ck_assert_double_eq_tol((double)at_atan2(AT_R(0.0), AT_R(-0.0)), pi, tol);
+    ck_assert(signbit((double)at_atan2(AT_R(-0.0), AT_R(1.0))));
+    ck_assert_double_eq((double)at_atan2(AT_R(0.0), AT_R(0.0)), 0.0);
+    ck_assert_double_eq_tol((double)at_atan2((at_real)INFINITY, (at_real)-INFINITY), 3 * pi / 4,
+                            tol);
+    ck_assert_double_eq_tol((double)at_atan2(AT_R(1.0), (at_real)INFINITY), 0.0, tol);
+    ck_assert_double_eq_tol((double)at_asin(AT_R(1.0)), pi / 2, tol);
+    ck_assert_double_eq_tol((double)at_asin(AT_R(-1.0)), -pi / 2, tol);
+    ck_assert_double_eq_tol((double)at_acos(AT_R(-1.0)), pi, tol);
+    ck_assert_double_eq((double)at_acos(AT_R(1.0)), 0.0);
+    ck_assert(isnan((double)at_atan2((at_real)NAN, AT_R(1.0))));
+    ck_assert(isnan((double)at_atan2(AT_R(1.0), (at_real)NAN)));
+    ck_assert(isnan((double)at_asin(AT_R(1.5))));
+    ck_assert(isnan((double)at_acos((at_real)NAN)));
+}
+END_TEST
+
 static Suite *math3_suite(void)
 {
     Suite *s = suite_create("math3");
@@ -185,6 +244,7 @@ static Suite *math3_suite(void)
     tcase_add_test(tc, orthonormalize_repairs_drift);
     tcase_add_test(tc, cross_skew_and_small_rotvec);
     tcase_add_test(tc, trigonometry_matches_libm);
+    tcase_add_test(tc, inverse_trigonometry_matches_libm);
     suite_add_tcase(s, tc);
     return s;
 }

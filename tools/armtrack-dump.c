@@ -379,6 +379,9 @@ static int handle_option(int id, const char *v, options *o)
     case OPT_METHOD: {
         static const int vals_[] = {AT_METHOD_KINEMATIC, AT_METHOD_ANNEALED, AT_METHOD_CHAIN};
         PICK(o->cfg.arm.method, at_method, "kinematic", "annealed", "chain");
+        if (!AT_HAVE_CORRECTION && o->cfg.arm.method == AT_METHOD_ANNEALED)
+            return bad_value(id, v, "this build has no method 2 (meson -Dcorrection=false): "
+                                    "use chain or kinematic, or rebuild with -Dcorrection=true");
         break;
     }
     case OPT_SEEDER: {

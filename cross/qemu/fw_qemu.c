@@ -110,6 +110,7 @@ int main(void)
 {
     at_config cfg;
     at_config_default(&cfg);
+    cfg.arm.method = AT_METHOD_CHAIN; /* method 3: the one within 20k instructions a sample */
     at_status st = at_init(&tracker, &cfg);
     if (st != AT_OK) {
         out("at_init failed: ");

@@ -3,7 +3,8 @@
 # semihosting) and compares the poses with the host's float build:
 #   1. qemu:      cross/qemu/fw_qemu.c + the cross-built core (build-emb-m4), newlib-nano libm
 #   2. host-same: the same fw_qemu.c compiled natively against build-emb-hostf (-Dscalar=float)
-#   3. dump:      build-emb-hostf's armtrack-dump --file RECORDING
+#   3. dump:      build-emb-hostf's armtrack-dump --file RECORDING --method chain (the firmware
+#                 runs method 3, see cross/fw_main.c)
 # and prints the largest difference of every column (qemu vs host-same, qemu vs dump).
 #
 # Usage: cross/qemu/run.sh [RECORDING.xbus]
@@ -104,7 +105,7 @@ cc -std=c99 -O2 -DAT_FW_HOST -I$hostf/include -Iinclude cross/qemu/fw_qemu.c $ou
   $hostf/lib/libarmtrack_internal.a $(grep -q 'AT_HAVE_NLOPT 1' $hostf/include/armtrack/at_build.h && echo -lnlopt) \
   -lm -o $out/fw_host || { echo "qemu run: FAILED: host build"; exit 1; }
 $out/fw_host >$out/host.csv || { echo "qemu run: FAILED: host program"; exit 1; }
-$hostf/tools/armtrack-dump --file "$rec" --format csv >$out/dump.csv 2>$out/dump.err ||
+$hostf/tools/armtrack-dump --file "$rec" --format csv --method chain >$out/dump.csv 2>$out/dump.err ||
   { echo "qemu run: FAILED: armtrack-dump"; head -3 $out/dump.err; exit 1; }
 
 python3 - $out/qemu.csv $out/host.csv $out/dump.csv "$tol" <<'PY'

@@ -43,7 +43,8 @@ typedef enum at_model {
 /** How the arm model turns the fused sensor state into a pose. */
 typedef enum at_method {
     AT_METHOD_KINEMATIC = 0, /**< the paper's method 1: kinematic model only */
-    AT_METHOD_ANNEALED = 1,  /**< the paper's method 2: + eq. (6) correction (default) */
+    AT_METHOD_ANNEALED = 1,  /**< the paper's method 2: + eq. (6) correction (default;
+                                  absent when AT_HAVE_CORRECTION is 0, see at_build.h) */
     AT_METHOD_CHAIN = 2      /**< beyond the paper: joint-space estimator (see README) */
 } at_method;
 
@@ -248,8 +249,9 @@ typedef struct at_stats {
 #else
 #define AT_TRACKER_CORE_SIZE (AT_HAVE_TWO_SENSOR ? 8704u : 4096u)
 #endif
-/** Bytes of one queued sample, at most (checked at build time). */
-#define AT_QUEUE_ENTRY_MAX (18u * sizeof(at_real) + 32u)
+/** Bytes of one queued sample, at most (checked at build time): the forearm's acc, gyr and
+ *  mag, the upper arm's with two-sensor support, time and counters. */
+#define AT_QUEUE_ENTRY_MAX ((AT_HAVE_TWO_SENSOR ? 18u : 9u) * sizeof(at_real) + 32u)
 /** Bytes of one tracker: a firmware author can read this. With the one-sensor embedded
  *  build (float, queue 4, payload 255) it is 2048 + 4·104 + 262 = 2726 bytes. */
 #define AT_TRACKER_SIZE (AT_TRACKER_CORE_SIZE + AT_QUEUE_LEN * AT_QUEUE_ENTRY_MAX + \
