@@ -16,8 +16,9 @@
 #
 # The Cortex-M4F one-sensor firmware must fit the aims: flash (text + data of the image)
 # <= AT_FW_FLASH_MAX (32768) and RAM (data + bss + worst-case stack) <= AT_FW_RAM_MAX
-# (4096); over either is a failure. Not held to them: AT_CROSS_TWO_SENSOR=true or
-# AT_CROSS_CORRECTION=true (cross/build.sh sizing the larger builds), and RISC-V (reported).
+# (4096); over either is a failure. Not held to them (reported only): a core built for the
+# larger variants (AT_CROSS_TWO_SENSOR=true or AT_CROSS_CORRECTION=true cross/build.sh, read
+# from the build's at_build.h) and RISC-V.
 #
 # Usage: cross/link_check.sh [cortex-m4f] [riscv]   (builds the core first if needed)
 # Exit: 0 clean, 1 forbidden symbol, link failure or an aim exceeded, 77 no cross compiler /
@@ -36,9 +37,6 @@ fi
 
 FLASH_MAX=${AT_FW_FLASH_MAX:-32768}
 RAM_MAX=${AT_FW_RAM_MAX:-4096}
-held=1
-[ "${AT_CROSS_TWO_SENSOR:-false}" = true ] && held=0
-[ "${AT_CROSS_CORRECTION:-false}" = true ] && held=0
 
 FORBIDDEN='^_?_?(malloc|free|calloc|realloc|reallocf|memalign|posix_memalign|aligned_alloc|_malloc_r|_free_r|_calloc_r|_realloc_r|_sbrk|sbrk|_sbrk_r|printf|fprintf|sprintf|snprintf|vprintf|vfprintf|vsprintf|vsnprintf|_printf_r|_vfprintf_r|_svfprintf_r|_vfiprintf_r|iprintf|siprintf|puts|_puts_r|fputs|putchar|fputc|putc|fopen|fclose|fdopen|fread|fwrite|fflush|fseek|ftell|scanf|sscanf|fscanf|getchar|fgets|gets|perror|_write|_write_r|_read|_read_r|_open|_close|_lseek|_fstat|_isatty|__sinit|__sfp|_fwalk|__swsetup_r|__smakebuf_r|stdout|stderr|stdin|abort|exit|_exit|atexit|__register_exitproc)$'
 
@@ -176,7 +174,9 @@ PY
   ram=$((data + bss + stack))
   printf '    firmware: flash %d of %d bytes; RAM %d (data + bss %d + stack %d) of %d bytes\n' \
     $flash $FLASH_MAX $ram $((data + bss)) $stack $RAM_MAX
-  if [ $target = cortex-m4f ] && [ $held -eq 1 ]; then
+  two=$(awk '/#define AT_HAVE_TWO_SENSOR/ {print $3}' $dir/include/armtrack/at_build.h)
+  corr=$(awk '/#define AT_HAVE_CORRECTION/ {print $3}' $dir/include/armtrack/at_build.h)
+  if [ $target = cortex-m4f ] && [ "$two" = 0 ] && [ "$corr" = 0 ]; then
     if [ $flash -gt $FLASH_MAX ]; then
       echo "    FAILED: flash over the aim by $((flash - FLASH_MAX)) bytes"
       status=1
@@ -187,8 +187,7 @@ PY
     fi
     [ $flash -le $FLASH_MAX ] && [ $ram -le $RAM_MAX ] && echo "    ok: within the aims"
   else
-    echo "    (not held to the aims: $target, two_sensor=${AT_CROSS_TWO_SENSOR:-false}," \
-      "correction=${AT_CROSS_CORRECTION:-false})"
+    echo "    (not held to the aims: $target, AT_HAVE_TWO_SENSOR $two, AT_HAVE_CORRECTION $corr)"
   fi
 done
 [ $ran -eq 0 ] && [ $status -eq 0 ] && exit 77
