@@ -240,7 +240,7 @@ typedef struct at_stats {
 
 /** Bytes of tracker state besides the sample queue and the XBus payload buffer (checked at
  *  build time against the real state; measured: float 2.2 KiB one-sensor (Cortex-M4F:
- *  the whole state 2,888 B, 1,794 B of it besides the queue and payload buffer) / 4.5–4.75
+ *  the whole state 2,688 B, 2,170 B of it besides the queue and payload buffer) / 4.5–4.75
  *  KiB with two-sensor support, double
  *  8.3–8.5 KiB with two-sensor support:
  *  two-sensor tracking runs a one-sensor estimate alongside, for the fall-back). */
@@ -253,7 +253,8 @@ typedef struct at_stats {
  *  mag, the upper arm's with two-sensor support, time and counters. */
 #define AT_QUEUE_ENTRY_MAX ((AT_HAVE_TWO_SENSOR ? 18u : 9u) * sizeof(at_real) + 32u)
 /** Bytes of one tracker: a firmware author can read this. With the one-sensor embedded
- *  build (float, queue 4, payload 255) it is 2048 + 4·104 + 262 = 2726 bytes. */
+ *  build (float, queue 4, payload 255) it is 2304 + 4·68 + 262 = 2838 bytes (2,840 as
+ *  aligned). */
 #define AT_TRACKER_SIZE (AT_TRACKER_CORE_SIZE + AT_QUEUE_LEN * AT_QUEUE_ENTRY_MAX + \
                          AT_XBUS_PARSER_BUF_SIZE(AT_XBUS_PAYLOAD_MAX))
 
