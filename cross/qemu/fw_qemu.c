@@ -120,6 +120,16 @@ int main(void)
     }
     out("t_s,wrist_x_m,wrist_y_m,wrist_z_m,elbow_x_m,elbow_y_m,elbow_z_m,elbow_flex_deg,"
         "q_w,q_x,q_y,q_z,sh_flex_deg,sh_abd_deg,sh_rot_deg,flags\n");
+#ifndef AT_FW_HOST
+    /* The stack the library's calls use, measured: the 4 KiB below main's frame is painted
+     * before the run and the deepest overwritten word found after it (print_pose's frame
+     * is beside the library's chain, and smaller). */
+    uint32_t *sp0;
+    __asm volatile("mov %0, sp" : "=r"(sp0));
+    uint32_t *paint_lo = sp0 - 1024, *paint_hi = sp0 - 16;
+    for (volatile uint32_t *w = paint_lo; w < paint_hi; w++)
+        *w = 0xA5A5A5A5u;
+#endif
     unsigned overflows = 0;
     for (unsigned off = 0; off < at_fw_input_len; off += AT_FW_CHUNK) {
         unsigned n = at_fw_input_len - off < AT_FW_CHUNK ? at_fw_input_len - off : AT_FW_CHUNK;
@@ -145,5 +155,16 @@ int main(void)
         *p = '\0';
         out(line);
     }
+#ifndef AT_FW_HOST
+    const volatile uint32_t *w = paint_lo;
+    while (w < paint_hi && *w == 0xA5A5A5A5u)
+        w++;
+    char sline[80];
+    char *q = put_str(sline, "# stack below main: ");
+    q = put_u64(q, (uint64_t)((const char *)sp0 - (const char *)w), 1);
+    q = put_str(q, " bytes of 4096 painted\n");
+    *q = '\0';
+    out(sline);
+#endif
     return 0;
 }

@@ -98,7 +98,18 @@ if [ $rc -ne 0 ]; then
   exit 1
 fi
 echo "qemu run: qemu-system-arm -M mps2-an386 ran $(grep -vc '^[#t]' $out/qemu.csv) poses in" \
-  "$(python3 -c "print(f'{$end - $start:.1f}')") s; $(grep '^#' $out/qemu.csv)"
+  "$(python3 -c "print(f'{$end - $start:.1f}')") s; $(grep '^# processed' $out/qemu.csv)"
+# The measured stack beside the static bound of the calls the program makes below main
+# (the bound cross/link_check.sh holds the firmware to must not be beaten by a real run).
+used=$(sed -n 's/^# stack below main: \([0-9]*\) bytes.*/\1/p' $out/qemu.csv)
+bound=$(python3 cross/stack_depth.py build-emb-m4 at_init at_feed_bytes at_step at_get_pose \
+          at_get_stats | awk '/deepest entry point/ {print $4}')
+echo "qemu run: stack below main ${used:-?} bytes used (painted 4 KiB); static bound of the" \
+  "library calls ${bound:-?} bytes (cross/stack_depth.py)"
+if [ -z "$used" ] || [ -z "$bound" ] || [ "$used" -gt "$bound" ]; then
+  echo "qemu run: FAILED: the measured stack is above the static bound (or either is missing)"
+  exit 1
+fi
 
 # The same program on the host, and armtrack-dump.
 cc -std=c99 -O2 -DAT_FW_HOST -I$hostf/include -Iinclude cross/qemu/fw_qemu.c $out/fw_input.c \
