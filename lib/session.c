@@ -300,7 +300,9 @@ static void close_rep(at_session *s, unsigned a, unsigned e, const at_real home[
  * rest can be off by ~10 cm (the elbow/shoulder trade-off the arm model resolves
  * differently at each rest), its displacement during one bout much less. Nearest anchor by
  * distance first, then the best by the bout's return. Back at a pause: what came before it
- * was a change of rest posture. */
+ * was a change of rest posture; only a pause of at least home_rest_s is an anchor (the
+ * same test that makes a stop near home a rest), since the one-sensor estimate's rest
+ * position can move between rests by more than a hold on the way lies from it. */
 static void bout_ended(at_session *s, unsigned e)
 {
     const at_session_config *c = &s->cfg;
@@ -311,6 +313,10 @@ static void bout_ended(at_session *s, unsigned e)
         unsigned a = j < 0 ? 0u : s->pause_end_idx[j];
         const at_real *anc = j < 0 ? s->home : s->pause_pos[j];
         if (a >= e)
+            continue;
+        /* a new rest posture is one the hand rested at: a pause shorter than home_rest_s
+         * was a hold inside the task (a glass grasped on the way), not one */
+        if (j >= 0 && s->tb[a] - s->tb[s->pause_idx[j]] < (double)c->home_rest_s)
             continue;
         at_real reach = 0;
         unsigned far = a;
@@ -547,6 +553,41 @@ at_status at_session_feed(at_session *s, const at_session_input *in, int *rep_do
                 memcpy(s->home, p, sizeof s->home);
             }
         }
+    }
+    if (rep_done)
+        *rep_done = s->rep_ready;
+    return AT_OK;
+}
+
+at_status at_session_finish(at_session *s, int *rep_done)
+{
+    if (rep_done)
+        *rep_done = 0;
+    if (!s)
+        return AT_ERR_NULL;
+    if (!s->ready)
+        return AT_ERR_NOT_INIT;
+    s->rep_ready = 0;
+    if (!s->rep_open || !s->have_pos)
+        return AT_OK;
+    if (s->moving) {
+        if (s->below_since < 0) /* still moving when the recording ends: not closed */
+            return AT_OK;
+        s->moving = 0;
+        s->active_s += s->below_since - s->t_moving_since;
+        s->last_below = s->n - 1u;
+        bout_ended(s, s->below_idx);
+        s->below_since = -1.0;
+        if (!s->rep_open)
+            return AT_OK;
+    }
+    /* back at an anchor when the recording ends: the end is the rest that closes it */
+    if (s->close_pending) {
+        int j = s->close_anchor;
+        if (j >= 0)
+            s->relocations++;
+        close_rep(s, j < 0 ? 0u : s->pause_end_idx[j], s->close_e,
+                  j < 0 ? s->home : s->pause_pos[j], s->close_reach);
     }
     if (rep_done)
         *rep_done = s->rep_ready;

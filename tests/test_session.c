@@ -305,6 +305,36 @@ START_TEST(change_of_rest_posture_is_not_a_repetition)
 }
 END_TEST
 
+/* A recording that ends 0.4 s after the hand came back home (less than home_rest_s, 0.8
+ * s): the feed alone leaves the last reach open; at_session_finish() closes it, at the
+ * return's end (its 0.04 m/s crossing 0.07 s before the arrival at 10.5 s, plus the
+ * filter's ~0.04 s lag). Ending during the hold out there, it counts nothing. */
+START_TEST(the_end_of_the_recording_is_a_rest)
+{
+    const double home[3] = {0.2, -0.1, -0.3};
+    plan p[4] = {{2.0, 1.0, {0.5, -0.1, -0.3}}, {4.0, 1.0, {0.2, -0.1, -0.3}},
+                 {7.0, 1.0, {0.5, -0.1, -0.3}}, {9.5, 1.0, {0.2, -0.1, -0.3}}};
+    at_session_summary sum;
+    for (int away = 0; away < 2; away++) {
+        /* ends 0.4 s after the second return (10.5 s) or during the hold out there */
+        unsigned n = run_plan(p, 4, away ? 9.0 : 10.9, home, 0, &sum);
+        ck_assert_uint_eq(n, 1);
+        int done = 1;
+        ck_assert_int_eq(at_session_finish(&g_s, &done), AT_OK);
+        ck_assert_int_eq(done, !away);
+        if (!away) {
+            ck_assert_int_eq(at_session_get_rep(&g_s, &g_reps[1]), AT_OK);
+            ck_assert_double_eq_tol(g_reps[1].t_start_s, 7.0 + 0.07 + 0.04, 0.06);
+            ck_assert_double_eq_tol(g_reps[1].t_end_s, 10.5 - 0.07 + 0.04, 0.06);
+            ck_assert_double_eq_tol((double)g_reps[1].reach_m, 0.3, 0.003);
+        }
+        ck_assert_int_eq(at_session_get_summary(&g_s, &sum), AT_OK);
+        ck_assert_uint_eq(sum.repetitions, away ? 1u : 2u);
+    }
+    ck_assert_int_eq(at_session_finish(NULL, NULL), AT_ERR_NULL);
+}
+END_TEST
+
 /* Small movements below min_reach_m (3 cm) are fidgets; a long hold away from home is a
  * relocation, so the following reaches from the new place still count. */
 START_TEST(fidgets_and_long_holds)
@@ -424,6 +454,7 @@ static Suite *session_suite(void)
     tcase_add_test(tc, creep_after_arrival_does_not_delay_the_end);
     tcase_add_test(tc, change_of_rest_posture_is_not_a_repetition);
     tcase_add_test(tc, fidgets_and_long_holds);
+    tcase_add_test(tc, the_end_of_the_recording_is_a_rest);
     tcase_add_test(tc, bad_input_is_rejected_and_counted);
     tcase_add_test(tc, no_allocation);
     suite_add_tcase(s, tc);

@@ -408,6 +408,10 @@ int main(int argc, char **argv)
             if (done && at_session_get_rep(&sess, &r.reps[r.nreps]) == AT_OK)
                 r.nreps++;
         }
+        int done = 0;
+        at_session_finish(&sess, &done);
+        if (done && at_session_get_rep(&sess, &r.reps[r.nreps]) == AT_OK)
+            r.nreps++;
         at_session_get_summary(&sess, &r.sum);
     }
 

@@ -27,9 +27,11 @@
  *   which the hand rests within `return_fraction` × the excursion's largest distance from
  *   home, or which, starting at or after the farthest point, brought the hand back towards
  *   home by `back_fraction` × that distance; and only once the hand has rested there for
- *   `home_rest_s` (a shorter stop is a hold inside the task). Pauses inside (holding at a target) belong to the repetition. When the hand comes
- *   to rest near an earlier pause of the open repetition instead, the part before that
- *   pause was a change of rest posture: the repetition is re-based there. A pause longer
+ *   `home_rest_s` (a shorter stop is a hold inside the task; the end of the recording
+ *   counts as a rest, at_session_finish()). Pauses inside (holding at a target) belong to
+ *   the repetition. When the hand comes to rest near an earlier pause of the open
+ *   repetition that lasted at least `home_rest_s` instead, the part before that pause was
+ *   a change of rest posture: the repetition is re-based there. A pause longer
  *   than `max_pause_s` away from home ends the excursion as a relocation (not counted).
  *   Excursions reaching less than `min_reach_m` from home are fidgets (not counted).
  * - The hand is the wrist joint centre, low-pass filtered (4th-order Butterworth at
@@ -208,7 +210,20 @@ AT_API at_status at_session_init(at_session *s, const at_session_config *cfg);
 AT_API at_status at_session_feed(at_session *s, const at_session_input *in, int *rep_done);
 
 /**
- * @brief The repetition that the last at_session_feed() closed.
+ * @brief Ends the stream: the end of the recording counts as the rest that closes a
+ *        repetition. A bout whose speed has fallen below its off threshold ends there, and
+ *        an excursion whose hand is then back at home (or at an earlier rest: a change of
+ *        rest posture) closes without waiting the rest of `home_rest_s`; one still moving
+ *        or away from home is not counted. Call once, after the last pose.
+ * @param[out] rep_done set to 1 when this closed a repetition (read it with
+ *             at_session_get_rep()), else 0; may be NULL.
+ * @return AT_OK, AT_ERR_NULL, AT_ERR_NOT_INIT.
+ * @since 0.2
+ */
+AT_API at_status at_session_finish(at_session *s, int *rep_done);
+
+/**
+ * @brief The repetition that the last at_session_feed() or at_session_finish() closed.
  * @return AT_OK, AT_ERR_NULL, AT_NO_SAMPLE when none is ready.
  * @since 0.2
  */
