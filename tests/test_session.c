@@ -305,6 +305,27 @@ START_TEST(change_of_rest_posture_is_not_a_repetition)
 }
 END_TEST
 
+/* A glass grasped on the way (10 cm out, held 0.4 s), a far target (0.364 m from home,
+ * held 1.2 s), and back to 7 cm from home, 3 cm from the glass's place (as the
+ * one-sensor estimate's rest position may move between rests): the hold at the glass is
+ * shorter than home_rest_s, so it is no rest posture to re-base at; one repetition from the first
+ * move's start (its speed 3·u²(1−u)² m/s crosses 0.04 m/s at u = 0.133, plus the filter's
+ * ~0.04 s lag), no relocation. */
+START_TEST(a_short_hold_is_no_rest_posture)
+{
+    const double home[3] = {0.2, -0.1, -0.3};
+    plan p[3] = {{2.0, 1.0, {0.3, -0.1, -0.3}},
+                 {3.4, 1.0, {0.3, 0.25, -0.3}},
+                 {5.6, 1.0, {0.27, -0.1, -0.3}}};
+    at_session_summary sum;
+    unsigned n = run_plan(p, 3, 9.0, home, 0, &sum);
+    ck_assert_uint_eq(n, 1);
+    ck_assert_uint_eq(sum.relocations, 0);
+    ck_assert_double_eq_tol(g_reps[0].t_start_s, 2.0 + 0.133 + 0.04, 0.06);
+    ck_assert_double_eq_tol((double)g_reps[0].reach_m, sqrt(0.1 * 0.1 + 0.35 * 0.35), 0.003);
+}
+END_TEST
+
 /* A recording that ends 0.4 s after the hand came back home (less than home_rest_s, 0.8
  * s): the feed alone leaves the last reach open; at_session_finish() closes it, at the
  * return's end (its 0.04 m/s crossing 0.07 s before the arrival at 10.5 s, plus the
@@ -455,6 +476,7 @@ static Suite *session_suite(void)
     tcase_add_test(tc, change_of_rest_posture_is_not_a_repetition);
     tcase_add_test(tc, fidgets_and_long_holds);
     tcase_add_test(tc, the_end_of_the_recording_is_a_rest);
+    tcase_add_test(tc, a_short_hold_is_no_rest_posture);
     tcase_add_test(tc, bad_input_is_rejected_and_counted);
     tcase_add_test(tc, no_allocation);
     suite_add_tcase(s, tc);
