@@ -20,7 +20,9 @@
 #         SPARC within 0.3, LDLJ within 1.5, movement units within 1;
 #       one sensor, median over the repetitions: peak speed within 10 %, path within 20 %,
 #         reach within 3 cm, SPARC within 0.5, LDLJ within 2.5.
-# usage: report_sim.sh SIM DUMP REPORT   (env SEEDS, default "1 2 3 4 5 6 7 8 9 10 11 12")
+# usage: report_sim.sh SIM DUMP REPORT   (env SEEDS, default "1 2 3 4 5 6 7 8 9 10 11 12";
+#   CONFIGS "task:sensors:seed ..." instead of the default sessions; DUMP_ARGS, tracker
+#   options added to every run, e.g. to break it)
 set -u
 SIM=$1 DUMP=$2 REPORT=$3
 SEEDS=${SEEDS:-"1 2 3 4 5 6 7 8 9 10 11 12"}
@@ -70,10 +72,12 @@ for cfg in $CONFIGS; do
         up="$up ${DUMP_ARGS:-}"
         "$SIM" --pattern "$pattern" --duration 120 --seed "$seed" --sensors "$sensors" \
             --output "$d/rec.xbus" --truth "$d/truth.csv" 2>"$d/sim.txt" || { bad "$tag: sim"; continue; }
+        # the estimate as a user runs it: the report running the tracker (armtrack-dump
+        # beside it, else ARMTRACK_DUMP) with the tracker options passed on; --skip 3: the
+        # start posture armtrack-sim holds before any motion
         # shellcheck disable=SC2086
-        "$DUMP" --file "$d/rec.xbus" $up --output "$d/est.csv" 2>/dev/null || { bad "$tag: dump"; continue; }
-        # --skip 3: the start posture armtrack-sim holds before any motion
-        "$REPORT" --poses "$d/est.csv" --skip 3 --json "$d/est.json" 2>/dev/null || { bad "$tag: report est"; continue; }
+        ARMTRACK_DUMP="$DUMP" "$REPORT" --file "$d/rec.xbus" $up --skip 3 --json "$d/est.json" \
+            2>"$d/report.txt" || { bad "$tag: report est: $(head -n 3 "$d/report.txt")"; continue; }
         "$REPORT" --poses "$d/truth.csv" --skip 3 --json "$d/truth.json" 2>/dev/null || { bad "$tag: report truth"; continue; }
         if [ "$pattern" = reach ]; then
             n_ind=$(truth_count "$d/truth.csv")
