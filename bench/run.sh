@@ -29,7 +29,7 @@ bash bench/callgrind_step.sh "$build"
 echo "# embedded sizes (one sensor; AT_CROSS_TWO_SENSOR=true for the two-sensor build)"
 if command -v arm-none-eabi-gcc >/dev/null; then
   cross/build.sh 2>&1 | grep -E "^=== |RAM:|flash:|sizeof tracker_state|deepest" || true
-  cross/link_check.sh 2>&1 | grep -E "^=== |ok:|FAIL|TOTAL" || true
+  cross/link_check.sh 2>&1 | grep -E "^=== |ok:|FAIL|TOTAL|firmware:" || true
 else
   echo "cross compilers not installed: skipped (scripts/install-deps.sh gcc-arm-none-eabi libnewlib-arm-none-eabi gcc-riscv64-unknown-elf)"
 fi
