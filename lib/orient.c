@@ -206,6 +206,7 @@ void at_orient_start(at_orient *o, const at_real R0[9], const at_real f_b[3],
     o->last_head_corr_rad = AT_R(0.0);
     at_hardiron_init(&o->hi);
     o->lag_s = o->lag_num = o->lag_den = AT_R(0.0);
+    o->spin_scale = o->spin_ms = o->spin_turn_rad = AT_R(0.0);
 }
 
 static at_real tilt_fc_hz(at_real gain)
@@ -512,6 +513,34 @@ static void mag_new_offset(at_orient *o, const at_real m_b[3])
     o->mag_cand_s = AT_R(0.0);
 }
 
+/* The gyroscope's scale error about the vertical. A sensitivity error ε leaves the gyro's
+ * heading ε·φ per unit time behind (φ: the rate about the vertical of W), so a sensor turned
+ * the same way for long drifts ε·360° per turn; BROAD's trial 08 turns 18 times about the
+ * vertical (its gyro, against the optical truth: −0.4 %, a heading drift of 0.4°/s while it
+ * spins), and MEMS gyroscopes are specified to ±1–3 % sensitivity (InvenSense MPU-9250: ±3 %).
+ * While the field is used, a residual error ε_r keeps the heading error e ≈ ε_r·φ/g through a
+ * sustained turn (g: the heading gain), so ε ← ε + (g/T)·e·φ·dt/⟨φ²⟩ converges with time
+ * constant T of turning; ⟨φ²⟩ is the mean square over 60 s, and ε is learnt only while its
+ * RMS is at least 1 rad/s (a hand turning a few times a minute, assumed): slower turns drift
+ * too little to matter and their heading errors are the field's, not the gyro's. T = 30 s and
+ * the ±3 % bound (the data sheet's) are assumed. ε·φ·dt turns δ on every sample, so it also
+ * holds the heading while the field is rejected. */
+#define AT_SPIN_TAU_S AT_R(30.0)
+#define AT_SPIN_MS_TAU_S AT_R(60.0)
+#define AT_SPIN_MIN_RATE AT_R(1.0)
+#define AT_SPIN_MAX_SCALE AT_R(0.03)
+
+/* While the field is rejected the scale compensation is applied once it reaches 1e-4 rad
+ * (the tilt's deadband, AT_TILT_DEADBAND_RAD), not per sample: the heading is at most
+ * 0.006° behind, for a fifth of the instructions. */
+static void spin_flush(at_orient *o)
+{
+    if (at_fabs(o->spin_turn_rad) >= AT_TILT_DEADBAND_RAD) {
+        turn_heading(o, o->spin_turn_rad);
+        o->spin_turn_rad = AT_R(0.0);
+    }
+}
+
 void at_orient_mag(at_orient *o, const at_real m_b[3], const at_real w_rad_s[3], at_real dt_s,
                    at_real gain_1_s, at_real gate, int moving)
 {
@@ -519,16 +548,22 @@ void at_orient_mag(at_orient *o, const at_real m_b[3], const at_real w_rad_s[3],
     o->last_head_corr_rad = AT_R(0.0);
     if (!o->mag_ref_set)
         return;
+    /* the rate in I; its vertical component in E is the rate about the vertical of W */
+    at_real gw[3];
+    o_apply(gw, o->G, w_rad_s);
+    at_real phi = o->C[6] * gw[0] + o->C[7] * gw[1] + o->C[8] * gw[2];
+    o->spin_ms += dt_s * (AT_R(1.0) / AT_SPIN_MS_TAU_S) * (phi * phi - o->spin_ms);
+    o->spin_turn_rad += o->spin_scale * phi * dt_s;
     if (at_hardiron_add(&o->hi, m_b, dt_s))
         mag_new_offset(o, m_b);
     if (o->hi.valid)
         iv_sub(m, m_b, o->hi.offset_b);
     else
         iv_copy(m, m_b);
-    at_real wm[3] = {w_rad_s[1] * m[2] - w_rad_s[2] * m[1], w_rad_s[2] * m[0] - w_rad_s[0] * m[2],
-                     w_rad_s[0] * m[1] - w_rad_s[1] * m[0]}, gi[3], mi[3];
-    o_apply(gi, o->G, wm);
+    at_real gi[3], mi[3];
     o_apply(mi, o->G, m);
+    /* G·(ω × m) = (G·ω) × (G·m), G a rotation */
+    iv_cross(gi, gw, mi);
     if (!o->mag_rejected)
         lag_update(o, mi, gi, dt_s);
     for (int i = 0; i < 3; i++)
@@ -545,6 +580,7 @@ void at_orient_mag(at_orient *o, const at_real m_b[3], const at_real w_rad_s[3],
     if (!(n > AT_R(0.0))) {
         o->mag_rejected = 1;
         o->mag_clean_s = AT_R(0.0);
+        spin_flush(o);
         return;
     }
     at_real sdip = me[2] / n;
@@ -568,11 +604,13 @@ void at_orient_mag(at_orient *o, const at_real m_b[3], const at_real w_rad_s[3],
     if (!clean) {
         o->mag_clean_s = AT_R(0.0);
         o->mag_rejected = 1;
+        spin_flush(o);
         return;
     }
     o->mag_clean_s += dt_s;
     if (o->mag_clean_s < AT_MAG_MIN_CLEAN_S) {
         o->mag_rejected = 1;
+        spin_flush(o);
         return;
     }
     o->mag_rejected = 0;
@@ -587,8 +625,15 @@ void at_orient_mag(at_orient *o, const at_real m_b[3], const at_real w_rad_s[3],
     if (k > AT_R(1.0))
         k = AT_R(1.0);
     o->last_head_corr_rad = k * err;
+    at_real d = k * err + o->spin_turn_rad;
+    o->spin_turn_rad = AT_R(0.0);
     if (k < AT_R(0.1))
-        turn_heading(o, k * err);
+        turn_heading(o, d);
     else
-        set_heading(o, o->head_rad + k * err);
+        set_heading(o, o->head_rad + d);
+    if (o->spin_ms >= AT_SPIN_MIN_RATE * AT_SPIN_MIN_RATE) {
+        at_real e = o->spin_scale + gain_1_s / AT_SPIN_TAU_S * err * phi * dt_s / o->spin_ms;
+        o->spin_scale = e < -AT_SPIN_MAX_SCALE ? -AT_SPIN_MAX_SCALE
+                        : e > AT_SPIN_MAX_SCALE ? AT_SPIN_MAX_SCALE : e;
+    }
 }

@@ -37,6 +37,9 @@ typedef struct at_orient {
     at_real lag_s;         /* the magnetometer's lag behind the gyroscope, estimated */
     at_real lag_num, lag_den; /* its least-squares moments */
     at_real mi_mean[3];    /* the field in I, low-passed */
+    at_real spin_scale;    /* the gyro's scale error about the vertical, estimated */
+    at_real spin_ms;       /* the mean square of the vertical rate, 60 s */
+    at_real spin_turn_rad; /* the scale compensation not yet applied to δ */
     at_hardiron hi;        /* the hard-iron offset subtracted from every reading */
     at_real last_corr_b[3]; /* the last tilt correction as a rotation vector in the sensor
                                frame (rad): its rate is the observable part of the bias error */

@@ -277,6 +277,75 @@ START_TEST(fusion_disturbance_rejected)
 }
 END_TEST
 
+/* ------------------------------------------------------------------ the gyro's scale */
+
+/* A sensor tilted 20° about x turned about the vertical at 3 rad/s after a 3 s rest (1 s
+ * ramp), read by a gyroscope 1 % slow (all axes: a sensitivity error). The field is clean
+ * except, when dist_t1 > dist_t0, for the 30 µT east disturbance of the test above. Returns
+ * the largest heading error after t_from and the scale error the filter learnt. */
+static double run_spin(double t_from, double dist_t0, double dist_t1, double *scale_out)
+{
+    static at_fusion f;
+    at_fusion_settings s;
+    at_fusion_settings_default(&s);
+    s.gyr_timing = AT_RATE_INTERVAL_MEAN;
+    at_fusion_init(&f, &s, NULL, NULL);
+    const double g[3] = {0, 0, 9.81}, z[3] = {0, 0, 1}, x[3] = {1, 0, 0};
+    double Rx[9], Rz[9], Rp[9], R[9], worst = 0.0;
+    rodrigues(Rx, x, 20.0 * PI / 180.0);
+    for (int i = 0; i < 9; i++)
+        Rp[i] = Rx[i];
+    for (long k = 1; k <= (long)(170 * FS_HZ); k++) {
+        double t = (double)k / FS_HZ, u = t < 3.0 ? 0.0 : t - 3.0;
+        double ang = 3.0 * (u < 1.0 ? 0.5 * u * u : u - 0.5), r[3], a[3], m[3], mw[3];
+        rodrigues(Rz, z, ang);
+        mul(R, Rz, Rx);
+        rotvec_between(r, Rp, R);
+        apply_t(a, R, g);
+        for (int i = 0; i < 3; i++)
+            mw[i] = M_E[i] + (t >= dist_t0 && t < dist_t1 && i == 0 ? 30.0 : 0.0);
+        apply_t(m, R, mw);
+        at_real acc[3], gyr[3], mag[3];
+        for (int i = 0; i < 3; i++) {
+            acc[i] = (at_real)a[i];
+            gyr[i] = (at_real)(0.99 * r[i] * FS_HZ);
+            mag[i] = (at_real)m[i];
+        }
+        at_fusion_step(&f, acc, gyr, mag, (at_real)(1.0 / FS_HZ));
+        for (int i = 0; i < 9; i++)
+            Rp[i] = R[i];
+        if (f.initialised && t >= t_from && fabs(heading_err_deg(f.R_ws, R)) > worst)
+            worst = fabs(heading_err_deg(f.R_ws, R));
+    }
+    *scale_out = (double)f.orient.spin_scale;
+    return worst;
+}
+
+/* The scale error is learnt: 1/0.99 − 1 = 1.01 %, to 0.1 %. Without it the heading would
+ * trail the turn by ε·φ/g = 0.0101 · 3 rad/s · 9 s = 0.27 rad (15.6°) while the field is used;
+ * with it, within 1° once learnt (time constant 30 s: e^−4 of it left after 120 s). */
+START_TEST(gyro_scale_about_vertical_learnt)
+{
+    double scale;
+    double worst = run_spin(130.0, 0.0, 0.0, &scale);
+    ck_assert_double_eq_tol(scale, 1.0 / 0.99 - 1.0, 0.001);
+    ck_assert_double_lt(worst, 1.0);
+}
+END_TEST
+
+/* With the scale learnt the gyro holds the heading through a rejected field: the 20 s of
+ * the 30 µT disturbance at 3 rad/s would otherwise add 0.0101 · 3 · 20 rad = 35° to the
+ * 15.6° trail (51°); with it, the learnt scale's 0.1 % tolerance above over the 60 rad
+ * turned allows 3.4°; the bound is 2° (assumed: the scale is known far better than 0.1 %
+ * after 130 s of a steady turn). */
+START_TEST(gyro_scale_holds_heading_while_rejected)
+{
+    double scale;
+    double worst = run_spin(130.0, 130.0, 150.0, &scale);
+    ck_assert_double_lt(worst, 2.0);
+}
+END_TEST
+
 static Suite *magdist_suite(void)
 {
     Suite *s = suite_create("magdist");
@@ -290,6 +359,8 @@ static Suite *magdist_suite(void)
     tcase_add_test(tc, fusion_hard_iron_heading);
     tcase_add_test(tc, fusion_clean_field_heading);
     tcase_add_test(tc, fusion_disturbance_rejected);
+    tcase_add_test(tc, gyro_scale_about_vertical_learnt);
+    tcase_add_test(tc, gyro_scale_holds_heading_while_rejected);
     suite_add_tcase(s, tc);
     return s;
 }
