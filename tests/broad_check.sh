@@ -18,7 +18,7 @@ fails=0
 fail() { echo "FAIL: $*" >&2; fails=$((fails + 1)); }
 # le A B: A ≤ B
 le() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a <= b) }'; }
-si=0 sh=0 n=0
+si=0 sh=0 sr=0 n=0
 for imu in "$data"/*.imu.csv; do
     name=$(basename "$imu" .imu.csv)
     if ! "$DUMP" --imu-csv "$imu" --model free --gyro-timing interval --output "$W/x.csv" \
@@ -32,6 +32,7 @@ for imu in "$data"/*.imu.csv; do
     echo "$name: inclination $2 deg, heading $3 deg, heading after alignment $9 deg"
     si=$(awk -v a="$si" -v b="$2" 'BEGIN { print a + b }')
     sh=$(awk -v a="$sh" -v b="$9" 'BEGIN { print a + b }')
+    sr=$(awk -v a="$sr" -v b="$3" 'BEGIN { print a + b }')
     n=$((n + 1))
     # every trial: inclination within 2° and heading within 2.5° (after alignment); the
     # magnet trials as the issue asks: trial 34 within 1.8° either way
@@ -48,8 +49,11 @@ done
 [ "$n" -eq 7 ] || fail "$n trials scored, expected 7"
 mi=$(awk -v a="$si" -v n="$n" 'BEGIN { printf "%.3f", a / n }')
 mh=$(awk -v a="$sh" -v n="$n" 'BEGIN { printf "%.3f", a / n }')
-echo "mean: inclination $mi deg, heading after alignment $mh deg"
+mr=$(awk -v a="$sr" -v n="$n" 'BEGIN { printf "%.3f", a / n }')
+echo "mean: inclination $mi deg, heading $mr deg, heading after alignment $mh deg"
 le "$mi" 0.85 || fail "mean inclination $mi deg > 0.85"
+# the issue's bar, on the heading as the dataset scores it (no alignment)
+le "$mr" 1.5 || fail "mean heading $mr deg > 1.5"
 le "$mh" 1.2 || fail "mean heading after alignment $mh deg > 1.2"
 [ "$fails" -eq 0 ] || exit 1
 echo "broad_check: all bounds hold"
