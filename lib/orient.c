@@ -516,23 +516,25 @@ static void mag_new_offset(at_orient *o, const at_real m_b[3])
 /* The gyroscope's scale error about the vertical. A sensitivity error ε leaves the gyro's
  * heading ε·φ per unit time behind (φ: the rate about the vertical of W), so a sensor turned
  * the same way for long drifts ε·360° per turn; BROAD's trial 08 turns 18 times about the
- * vertical (its gyro, against the optical truth: −0.4 %, a heading drift of 0.4°/s while it
- * spins), and MEMS gyroscopes are specified to ±1–3 % sensitivity (InvenSense MPU-9250: ±3 %).
+ * vertical (its gyro, against the optical truth, reads 0.4 % slow about it: a heading drift of
+ * 0.4°/s while it spins; a diagnosis, no figure here is fitted to it), and MEMS gyroscopes
+ * are specified to ±1–3 % sensitivity (InvenSense MPU-9250: ±3 %).
  * While the field is used, a residual error ε_r keeps the heading error e ≈ ε_r·φ/g through a
  * sustained turn (g: the heading gain), so ε ← ε + (g/T)·e·φ·dt/⟨φ²⟩ converges with time
  * constant T of turning; ⟨φ²⟩ is the mean square over 60 s, and ε is learnt only while its
  * RMS is at least 1 rad/s (a hand turning a few times a minute, assumed): slower turns drift
  * too little to matter and their heading errors are the field's, not the gyro's. T = 30 s and
- * the ±3 % bound (the data sheet's) are assumed. ε·φ·dt turns δ on every sample, so it also
- * holds the heading while the field is rejected. */
+ * the ±3 % bound (the data sheet's) are assumed. ε·φ·dt turns δ with every heading
+ * correction and, while the field is rejected, in steps of 1e-4 rad (spin_flush), so the
+ * gyro holds the heading there too. */
 #define AT_SPIN_TAU_S AT_R(30.0)
 #define AT_SPIN_MS_TAU_S AT_R(60.0)
 #define AT_SPIN_MIN_RATE AT_R(1.0)
 #define AT_SPIN_MAX_SCALE AT_R(0.03)
 
 /* While the field is rejected the scale compensation is applied once it reaches 1e-4 rad
- * (the tilt's deadband, AT_TILT_DEADBAND_RAD), not per sample: the heading is at most
- * 0.006° behind, for a fifth of the instructions. */
+ * (the tilt's deadband, AT_TILT_DEADBAND_RAD) rather than per sample: the heading is at most
+ * 0.006° behind, and δ's cos/sin are turned a few times a second, not at every sample. */
 static void spin_flush(at_orient *o)
 {
     if (at_fabs(o->spin_turn_rad) >= AT_TILT_DEADBAND_RAD) {
