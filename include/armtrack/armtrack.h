@@ -240,7 +240,7 @@ typedef struct at_stats {
 
 /** Bytes of tracker state besides the sample queue and the XBus payload buffer (checked at
  *  build time against the real state; measured: float 2.2 KiB one-sensor (Cortex-M4F:
- *  the whole state 2,688 B, 2,170 B of it besides the queue and payload buffer) / 4.5–4.75
+ *  the whole state 2,704 B, 2,186 B of it besides the queue and payload buffer) / 4.5–4.75
  *  KiB with two-sensor support, double
  *  8.3–8.5 KiB with two-sensor support:
  *  two-sensor tracking runs a one-sensor estimate alongside, for the fall-back). */
