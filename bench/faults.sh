@@ -5,7 +5,12 @@
 # no-Configuration variants of the clean recording; armtrack-dump tracks each with each
 # method; armtrack-eval scores it against the clean truth (--skip 3: the initial rest).
 # Prints one table: fault, samples processed, gaps, rejected, bad checksums, mean wrist
-# error clean vs faulty, change.
+# error clean vs faulty, change, and for the burst and saturation rows the lost-motion
+# bound of tests/test_faults.c (lost_motion_bound_cm): the paper's 3 cm plus, for each
+# stretch of lost (or clipped) samples, the wrist's travel across it, from the truth, kept
+# on every later row; "over" marks a row above it. (For short bursts the test's gap-cost
+# bound is the tighter; it is not computed here. Where clipping is everywhere, as in the
+# forearm pattern, this bound is far above any error.)
 #
 # usage: bench/faults.sh [BUILD_DIR [OUT_DIR]]
 #   BUILD_DIR  meson build directory with tools/armtrack-{sim,dump,eval} (default build)
@@ -42,7 +47,7 @@ else
     trap 'rm -rf "$dir"' EXIT
 fi
 csv=$dir/faults.csv
-echo "pattern,method,fault,processed,gaps,missing,rejected,bad_checksums,clean_cm,faulty_cm,change_cm" >"$csv"
+echo "pattern,method,fault,processed,gaps,missing,rejected,bad_checksums,clean_cm,faulty_cm,change_cm,bound_cm" >"$csv"
 
 # Bit errors at rate BER over every byte after the Configuration (seeded, deterministic);
 # the Configuration removed (the first frame).
@@ -72,6 +77,44 @@ PY
 # the number after a label in armtrack-dump's summary ("... 12 gaps ...")
 count() { # summary label
     printf '%s\n' "$1" | sed -n "s/.* \([0-9][0-9]*\) $2.*/\1/p" | head -n 1
+}
+
+# The lost-motion bound (tests/test_faults.c, lost_motion_bound_cm) over the rows armtrack-eval
+# scores (t >= 3 s): lost rows are the truth's rows missing from the estimate, clipped rows
+# those whose IMU reading reached ACC_RANGE or GYR_RANGE; "-" when there are none.
+bound_cm() { # estimate truth [imu_csv acc_range_m_s2 gyr_range_deg_s]
+    python3 - "$@" <<'PY'
+import csv, math, sys
+est, tru = sys.argv[1], sys.argv[2]
+tr = list(csv.DictReader(open(tru)))
+dt = float(tr[1]["t_s"]) - float(tr[0]["t_s"])
+w = [[float(r["wrist_%s_m" % a]) for a in "xyz"] for r in tr]
+t = [float(r["t_s"]) for r in tr]
+got = {round(float(r["t_s"]) / dt) for r in csv.DictReader(open(est))}
+lost = [k not in got for k in range(len(tr))]
+if len(sys.argv) > 3:
+    acc, gyr = float(sys.argv[4]), math.radians(float(sys.argv[5]))
+    for k, r in enumerate(csv.reader(open(sys.argv[3]))):
+        if k == 0:
+            continue
+        v = [float(x) for x in r[1:7]]
+        if k - 1 < len(lost) and max(max(abs(x) / acc for x in v[:3]),
+                                     max(abs(x) / gyr for x in v[3:6])) >= 0.999:
+            lost[k - 1] = True
+scored = [k for k in range(len(tr)) if not lost[k] and t[k] >= 3.0 - 1e-9]
+if not any(lost) or not scored:
+    print("-")
+    sys.exit(0)
+total, s, last = len(scored), 0.0, None
+for k in range(len(tr)):
+    if lost[k]:
+        continue
+    if last is not None and last + 1 < k:
+        after = sum(1 for j in scored if j >= k)
+        s += math.dist(w[k], w[last]) * after
+    last = k
+print("%.2f" % (3.0 + 100.0 * s / total))
+PY
 }
 
 wrist_cm() { # estimate truth
@@ -105,7 +148,8 @@ for pat in $PATTERNS; do
         case $how in
             sim*)
                 # shellcheck disable=SC2086
-                "$SIM" $base ${how#sim} --output "$rec" --truth "$p.$k.truth.csv" 2>/dev/null ||
+                "$SIM" $base ${how#sim} --output "$rec" --truth "$p.$k.truth.csv" \
+                    --imu-csv "$p.$k.imu.csv" 2>/dev/null ||
                     { echo "faults.sh: armtrack-sim failed for $pat $name" >&2; fail=1; continue; } ;;
             ber*) mangle ber "$p.1.xbus" "$rec" "${how#ber }" "$k" || { fail=1; continue; } ;;
             noconfig) mangle noconfig "$p.1.xbus" "$rec" || { fail=1; continue; } ;;
@@ -127,11 +171,22 @@ for pat in $PATTERNS; do
             [ "$k" -eq 1 ] && eval "clean_$m=$e"
             c=$(eval "echo \${clean_$m}")
             d=$(python3 -c "print('%+.2f' % ($e - $c))")
-            printf '%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s\n' "$pat" "$m" "$name" \
+            b="-"
+            case $how in
+                *--acc-range*)
+                    ar=$(printf '%s\n' "$how" | sed -n 's/.*--acc-range \([0-9.]*\).*/\1/p')
+                    gr=$(printf '%s\n' "$how" | sed -n 's/.*--gyr-range \([0-9.]*\).*/\1/p')
+                    b=$(bound_cm "$est" "$p.1.truth.csv" "$p.$k.imu.csv" "${ar:-50}" "${gr:-1200}") ;;
+                *--drop-burst*) b=$(bound_cm "$est" "$p.1.truth.csv") ;;
+            esac
+            if [ "$b" != "-" ] && ! python3 -c "import sys; sys.exit(0 if $e <= $b else 1)"; then
+                b="$b over"
+            fi
+            printf '%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s\n' "$pat" "$m" "$name" \
                 "$(count "$summary" samples)" "$(count "$summary" gaps)" \
                 "$(printf '%s\n' "$summary" | sed -n 's/.*(\([0-9]*\) samples missing).*/\1/p')" \
                 "$(count "$summary" 'rejected')" "$(count "$summary" 'bad checksums')" \
-                "$c" "$e" "$d" >>"$csv"
+                "$c" "$e" "$d" "$b" >>"$csv"
         done
     done
 done
@@ -143,9 +198,9 @@ python3 - "$csv" <<'PY'
 import csv, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
 h = ("pattern", "method", "fault", "processed", "gaps", "missing", "rejected", "bad cs",
-     "clean cm", "faulty cm", "change")
+     "clean cm", "faulty cm", "change", "bound cm")
 k = ("pattern", "method", "fault", "processed", "gaps", "missing", "rejected",
-     "bad_checksums", "clean_cm", "faulty_cm", "change_cm")
+     "bad_checksums", "clean_cm", "faulty_cm", "change_cm", "bound_cm")
 w = [max(len(h[i]), *(len(r[k[i]]) for r in rows)) for i in range(len(h))]
 fmt = lambda v: "  ".join(s.ljust(w[i]) if i < 3 else s.rjust(w[i]) for i, s in enumerate(v))
 print(fmt(h))

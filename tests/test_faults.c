@@ -9,7 +9,8 @@
  * sample was processed, rejected or dropped, that no pose holds a NaN, and prints the mean
  * wrist error against demo.truth.csv next to the clean run's. Accuracy is bounded twice:
  * absolutely against the truth (the clean run at the paper's 3 cm, each lost interval
- * adding what it physically costs, computed from the truth around it: gap_bound_cm), and
+ * adding what it physically costs, computed from the truth around it: gap_bound_cm, or
+ * at most the wrist travel it missed: lost_motion_bound_cm), and
  * on the change relative to the clean run in the same build (the reasoning at each). */
 #include <math.h>
 #include <stdio.h>
@@ -459,6 +460,48 @@ static double gap_bound_cm(const unsigned char *drop, const truth *tr, const at_
     return CLEAN_BOUND_CM + 100.0 * sum / T;
 }
 
+/* A second absolute bound for a run that lost stretches of samples (lost[k] != 0), from
+ * the truth alone: a requirement, not a model of the estimator. A tracker that integrates a
+ * gap over its real duration must do no worse than one that missed the motion across the
+ * gap altogether and kept the offset: the wrist's displacement over the gap,
+ * |w(k1) − w(k0)| (k0 the last row before it, k1 the first after), added to the clean bar
+ * on every pose after the gap (a one-sensor tracker measures no position, so nothing is
+ * counted on to take the offset back). Missing the rotation across a gap is worse than
+ * that: every later step then integrates the acceleration in a turned frame. A trailing
+ * loss is never integrated and costs nothing here. For many short gaps this is loose
+ * (each adds its whole displacement) and gap_bound_cm is the tighter; for long gaps
+ * gap_bound_cm's velocity term (held for the rest of the run) is the looser. Both bound the
+ * same run: the smaller applies (lost_bound_cm). */
+static double lost_motion_bound_cm(const unsigned char *lost, const truth *tr)
+{
+    double sum = 0.0;
+    size_t kept = 0, before = 0, last = 0;
+    for (size_t k = 0; k < tr->n; k++)
+        kept += !lost[k];
+    ck_assert_uint_gt(kept, 0);
+    for (size_t k = 0; k < tr->n; k++) {
+        if (lost[k])
+            continue;
+        if (before > 0 && last + 1 < k) { /* the first row after a lost stretch */
+            double d = 0.0;
+            for (int i = 0; i < 3; i++)
+                d += (tr->w[k][i] - tr->w[last][i]) * (tr->w[k][i] - tr->w[last][i]);
+            sum += sqrt(d) * (double)(kept - before); /* on this pose and every later one */
+        }
+        before++;
+        last = k;
+    }
+    return CLEAN_BOUND_CM + 100.0 * sum / (double)kept;
+}
+
+static double lost_bound_cm(const char *what, const unsigned char *lost, const truth *tr,
+                            const at_config *cfg)
+{
+    double g = gap_bound_cm(lost, tr, cfg), m = lost_motion_bound_cm(lost, tr);
+    fprintf(stderr, "faults: %-28s bounds: gap cost %.2f cm, lost motion %.2f cm\n", what, g, m);
+    return fmin(g, m);
+}
+
 /* Prints the run against its absolute bound (abs_bound_cm) and fails above it. */
 static void check_absolute(const char *what, const run_out *o, double abs_bound_cm)
 {
@@ -581,7 +624,7 @@ static void run_dropped(const char *what, const unsigned char *drop, double abs_
                       what, k, !!(p->flags & AT_FLAG_GAP), want_gap);
         ck_assert_double_eq_tol(p->t_s, (double)k * PERIOD_S, T_TOL);
     }
-    check_absolute(what, &o, gap_bound_cm(drop, &demo_truth, &cfg));
+    check_absolute(what, &o, lost_bound_cm(what, drop, &demo_truth, &cfg));
     check_accuracy(what, &o, abs_cm, rel);
     run_free(&o);
     free(b.d);
@@ -622,7 +665,11 @@ END_TEST
  * (bound 2 cm or 25 %). 0.5 s can be half a move: tens of degrees of heading, which gravity
  * cannot correct (magnetometer off), stay wrong for the rest of the run -- 30° at the
  * 0.5 m arm is 25 cm at the wrist. Bound: 15 cm or 100 % more (measured +3.2 and +8.7 cm
- * with two states of the arm estimator), i.e. degraded, not wild. */
+ * with two states of the arm estimator), i.e. degraded, not wild. Absolutely (lost_bound_cm):
+ * for bursts of 50 the lost-motion requirement, 20.8 cm (the first burst falls in a reach
+ * and misses 21.7 cm of wrist travel), is the tighter; measured 11.1 cm in double. With a
+ * gap integrated as one period (the fusion step given the nominal period) 21.0 cm, and with
+ * every stage given it 21.8 cm: both fail it. */
 static const struct {
     size_t len;
     double abs_cm, rel;
@@ -732,7 +779,7 @@ START_TEST(bit_errors)
         i++;
     }
     snprintf(what, sizeof what, "BER %.0e (%zu flips, %zu frames)", bers[_i].ber, flips, hits);
-    check_absolute(what, &o, gap_bound_cm(hit, &demo_truth, &cfg));
+    check_absolute(what, &o, lost_bound_cm(what, hit, &demo_truth, &cfg));
     check_accuracy(what, &o, 1.0, 0.25);
     run_free(&o);
     free(b.d);
@@ -951,7 +998,8 @@ START_TEST(nan_and_inf_are_rejected_and_flagged)
                       "sample %zu flags %x", k, o.pose[i].flags);
         i++;
     }
-    check_absolute("NaN/Inf in 7 samples", &o, gap_bound_cm(rej, &demo_truth, &cfg));
+    check_absolute("NaN/Inf in 7 samples", &o,
+                   lost_bound_cm("NaN/Inf in 7 samples", rej, &demo_truth, &cfg));
     check_accuracy("NaN/Inf in 7 samples", &o, 1.0, 0.25);
     run_free(&o);
     free(b.d);
@@ -1013,11 +1061,14 @@ static void run_file(const char *stem, const at_config *cfg, truth *tr, run_out 
  * flags a sample whose reading reached it. Expected: every clipped sample (the IMU CSV's
  * value at the range) flagged SATURATED, every flagged one near the range, and
  * stats.saturated = the flagged count. Bound: clipping loses rotation in every fast move,
- * so the error may grow a lot: 10 cm or 150 % over the unclipped run. */
+ * so the error may grow a lot: 10 cm or 150 % over the unclipped run; absolutely, the
+ * unclipped run at the paper's 3 cm and the clipped one at the lost-motion requirement over
+ * its clipped rows (17.3 cm: one stretch of 33 rows in the first reach, 17.8 cm of travel). */
 START_TEST(saturation_is_flagged_and_counted)
 {
     static imu_rows imu;
     static truth tr0, tr1;
+    static unsigned char sat_rows[4096]; /* the rows whose reading reached the range */
     run_out o0, o1;
     at_config cfg;
     const double acc_range = 15.0, gyr_range_deg = 100.0;
@@ -1045,6 +1096,7 @@ START_TEST(saturation_is_flagged_and_counted)
         }
         int f = !!(o1.pose[k].flags & AT_FLAG_SATURATED);
         flagged += (size_t)f;
+        sat_rows[k] = m >= 0.999;
         if (m >= 0.999) {
             clipped++;
             ck_assert_msg(f, "sample %zu at %.4f of the range not flagged", k, m);
@@ -1059,6 +1111,14 @@ START_TEST(saturation_is_flagged_and_counted)
                     "%.2f cm (%+.2f)\n",
             "saturation 15 m/s2 100 dps", (unsigned long long)o1.st.samples_processed,
             (unsigned long long)o1.st.saturated, clipped, ce, fe, fe - ce);
+    /* Absolutely, against the truth: the unclipped run at the paper's bar; the clipped run
+     * at the lost-motion requirement over its clipped stretches. A clipped reading keeps its
+     * sign and all of its value up to the range, so a stretch of them carries more of the
+     * motion than no samples at all: the run must do no worse than one that missed the
+     * motion across each clipped stretch and kept the offset (lost_motion_bound_cm). */
+    ck_assert_uint_eq(tr1.n, o1.n);
+    check_absolute("unclipped sim reach", &o0, CLEAN_BOUND_CM);
+    check_absolute("saturation 15 m/s2 100 dps", &o1, lost_motion_bound_cm(sat_rows, &tr1));
     ck_assert_double_le(fe, ce + 10.0 + 1.5 * ce);
     run_free(&o0);
     run_free(&o1);
