@@ -56,6 +56,20 @@ foreach name, suite : unit_tests
   if name == 'test_seed' # the NLopt seeder's cases: a skip in a build without NLopt
     test('test_seed_nlopt', exe, args: ['nlopt'], suite: suite, env: test_env, timeout: 300)
   endif
+  # Allocation counts: a skip under ASan and valgrind, which own malloc (alloc_count.h);
+  # the NLopt one a skip without NLopt too.
+  alloc_cases = {'test_seed': ['alloc', 'nlopt_alloc'], 'test_arm': ['no_heap'],
+                 'test_session': ['alloc']}
+  foreach a : alloc_cases.get(name, [])
+    test(name + '_' + a, exe, args: [a], suite: suite, env: test_env, timeout: 300)
+  endforeach
+  if name == 'test_serialport' # a skip as root / without a serial port that opens
+    test('test_serialport_permission', exe, args: ['permission'], suite: suite, env: test_env)
+    test('test_serialport_busy', exe, args: ['busy'], suite: suite, env: test_env)
+  endif
+  if name == 'test_live' # the replay through the armtrack-dump binary: a skip without it
+    test('test_live_dump', exe, args: ['dump'], suite: suite, env: test_env, timeout: 300)
+  endif
   if name == 'test_xbus_frame' # the real captures apart: absent, they are a skip
     test(name + '_real', exe, args: ['--real-data'], suite: suite, env: test_env, timeout: 300)
   endif
@@ -150,3 +164,8 @@ if tool_exes.has_key('armtrack-dump') and tool_exes.has_key('armtrack-sim')
     meson.project_source_root() / 'fixtures', tool_exes['armtrack-sim']], suite: 'tools',
     timeout: 300)
 endif
+
+# ./run.sh (the README's main command) on a copy of the tree with a syntax error in a
+# library file: the compiler's file:line error is shown and the exit status is non-zero.
+test('run_sh_errors', find_program('sh'), args: [files('run_sh_errors.sh'),
+  meson.project_source_root()], suite: 'tools', timeout: 120)

@@ -764,14 +764,28 @@ static Suite *arm_suite(void)
     tcase_add_test(tc, test_start_pose_pron);
     tcase_add_test(tc, test_sigma_and_pron_setting);
     tcase_add_loop_test(tc, test_step_not_initialised, 0, 3);
-    /* the NLopt iteration only where NLopt is built (test_alloc_nlopt reports the skip) */
-    if (at_alloc_count_available("test_arm: test_step_no_heap"))
-        tcase_add_loop_test(tc, test_step_no_heap, 0, AT_HAVE_NLOPT ? 2 : 1);
     suite_add_tcase(s, tc);
     return s;
 }
 
-int main(void)
+/* The allocation count of a step, as its own meson test (test_arm_no_heap): a skip where it
+ * cannot be counted (AddressSanitizer, valgrind). The NLopt iteration only where NLopt is
+ * built (test_alloc_nlopt reports the skip). */
+static Suite *arm_no_heap_suite(void)
 {
+    Suite *s = suite_create("arm_no_heap");
+    TCase *tc = tcase_create("no heap");
+    tcase_add_loop_test(tc, test_step_no_heap, 0, AT_HAVE_NLOPT ? 2 : 1);
+    suite_add_tcase(s, tc);
+    return s;
+}
+
+int main(int argc, char **argv)
+{
+    if (argc == 2 && strcmp(argv[1], "no_heap") == 0) {
+        if (!at_alloc_count_available("test_arm no_heap"))
+            return AT_TEST_SKIP;
+        return at_test_run(arm_no_heap_suite());
+    }
     return at_test_run(arm_suite());
 }

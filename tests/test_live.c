@@ -555,8 +555,11 @@ static char *replay(const char *path, size_t *len)
 }
 
 /* Record a session with a power-cycle reconnect and lost bytes; the recording starts with
- * the Configuration frame, and replaying it gives the identical rows (in-process, and
- * through the armtrack-dump binary when it is built). */
+ * the Configuration frame, and replaying it gives the identical rows (in-process, and in
+ * the meson test test_live_dump through the armtrack-dump binary too: a skip when it is not
+ * built). */
+static char dump_bin[1024]; /* armtrack-dump's path when the binary replay is checked */
+
 START_TEST(test_record_replay_identity)
 {
     char path[] = "/tmp/test_live_rec_XXXXXX";
@@ -599,35 +602,27 @@ START_TEST(test_record_replay_identity)
     ck_assert_int_eq(memcmp(rep, live_rows, live_len), 0);
     free(rep);
 
-    const char *bdir = getenv("AT_BUILD_DIR");
-    char cmd[1024], outp[] = "/tmp/test_live_out_XXXXXX";
+    char cmd[2048], outp[] = "/tmp/test_live_out_XXXXXX";
     int ofd = mkstemp(outp);
     ck_assert_int_ge(ofd, 0);
-    if (bdir) {
-        snprintf(cmd, sizeof cmd, "%s/tools/armtrack-dump", bdir);
-        FILE *probe = fopen(cmd, "rb");
-        if (probe) {
-            fclose(probe);
-            snprintf(cmd, sizeof cmd, "'%s/tools/armtrack-dump' --file '%s' --output '%s' 2>/dev/null",
-                     bdir, path, outp);
-            ck_assert_int_eq(system(cmd), 0);
-            size_t n = 0;
-            uint8_t *dump = at_test_read_file(outp, &n);
-            ck_assert_ptr_nonnull(dump);
-            if (n != live_len || memcmp(dump, live_rows, live_len) != 0) {
-                FILE *a = fopen("/tmp/test_live_live.csv", "w");
-                fwrite(live_rows, 1, live_len, a);
-                fclose(a);
-                snprintf(cmd, sizeof cmd, "cp '%s' /tmp/test_live_dump.csv", outp);
-                (void)system(cmd);
-                fprintf(stderr, "rows differ: see /tmp/test_live_live.csv /tmp/test_live_dump.csv\n");
-            }
-            ck_assert_uint_eq(n, live_len);
-            ck_assert_int_eq(memcmp(dump, live_rows, live_len), 0);
-            free(dump);
-        } else {
-            fprintf(stderr, "armtrack-dump not built: binary replay not checked\n");
+    if (dump_bin[0]) { /* test_live_dump: through the armtrack-dump binary too */
+        snprintf(cmd, sizeof cmd, "'%s' --file '%s' --output '%s' 2>/dev/null", dump_bin,
+                 path, outp);
+        ck_assert_int_eq(system(cmd), 0);
+        size_t n = 0;
+        uint8_t *dump = at_test_read_file(outp, &n);
+        ck_assert_ptr_nonnull(dump);
+        if (n != live_len || memcmp(dump, live_rows, live_len) != 0) {
+            FILE *a = fopen("/tmp/test_live_live.csv", "w");
+            fwrite(live_rows, 1, live_len, a);
+            fclose(a);
+            snprintf(cmd, sizeof cmd, "cp '%s' /tmp/test_live_dump.csv", outp);
+            (void)system(cmd);
+            fprintf(stderr, "rows differ: see /tmp/test_live_live.csv /tmp/test_live_dump.csv\n");
         }
+        ck_assert_uint_eq(n, live_len);
+        ck_assert_int_eq(memcmp(dump, live_rows, live_len), 0);
+        free(dump);
     }
     free(live_rows);
     remove(path);
@@ -664,7 +659,22 @@ static Suite *live_suite(void)
     return s;
 }
 
-int main(void)
+int main(int argc, char **argv)
 {
+    if (argc == 2 && strcmp(argv[1], "dump") == 0) {
+        const char *bd = getenv("AT_BUILD_DIR");
+        snprintf(dump_bin, sizeof dump_bin, "%s/tools/armtrack-dump", bd ? bd : ".");
+        FILE *probe = fopen(dump_bin, "rb");
+        if (probe == NULL) {
+            fprintf(stderr, "test_live dump: %s absent: skipped\n", dump_bin);
+            return AT_TEST_SKIP;
+        }
+        fclose(probe);
+        Suite *s = suite_create("live_dump");
+        TCase *tc = tcase_create("record_replay_identity");
+        tcase_add_test(tc, test_record_replay_identity);
+        suite_add_tcase(s, tc);
+        return at_test_run(s);
+    }
     return at_test_run(live_suite());
 }

@@ -186,12 +186,19 @@ static Suite *seed_suite(void)
     TCase *tc = tcase_create("LM reaches a minimiser");
     tcase_add_test(tc, test_lm_stationary);
     suite_add_tcase(s, tc);
-    tc = tcase_create("LM without heap");
-    if (at_alloc_count_available("test_seed: test_lm_no_heap"))
-        tcase_add_test(tc, test_lm_no_heap);
-    suite_add_tcase(s, tc);
     tc = tcase_create("dispatch");
     tcase_add_test(tc, test_dispatch);
+    suite_add_tcase(s, tc);
+    return s;
+}
+
+/* The LM seeder's allocation count: its own meson test (test_seed_alloc), a skip where
+ * allocations cannot be counted (AddressSanitizer, valgrind). */
+static Suite *seed_alloc_suite(void)
+{
+    Suite *s = suite_create("seed_alloc");
+    TCase *tc = tcase_create("LM without heap");
+    tcase_add_test(tc, test_lm_no_heap);
     suite_add_tcase(s, tc);
     return s;
 }
@@ -205,9 +212,16 @@ static Suite *seed_nlopt_suite(void)
     TCase *tc = tcase_create("NLopt agrees with LM");
     tcase_add_test(tc, test_nlopt_agrees);
     suite_add_tcase(s, tc);
-    tc = tcase_create("NLopt allocations");
-    if (at_alloc_count_available("test_seed: test_nlopt_allocations"))
-        tcase_add_test(tc, test_nlopt_allocations);
+    return s;
+}
+
+/* NLopt's allocations, counted: its own meson test (test_seed_nlopt_alloc), a skip without
+ * NLopt and where allocations cannot be counted (AddressSanitizer, valgrind). */
+static Suite *seed_nlopt_alloc_suite(void)
+{
+    Suite *s = suite_create("seed_nlopt_alloc");
+    TCase *tc = tcase_create("NLopt allocations");
+    tcase_add_test(tc, test_nlopt_allocations);
     suite_add_tcase(s, tc);
     return s;
 }
@@ -220,6 +234,21 @@ int main(int argc, char **argv)
         return at_test_run(seed_nlopt_suite());
 #else
         fprintf(stderr, "test_seed nlopt: built without NLopt: skipped\n");
+        return AT_TEST_SKIP;
+#endif
+    }
+    if (argc == 2 && strcmp(argv[1], "alloc") == 0) {
+        if (!at_alloc_count_available("test_seed alloc"))
+            return AT_TEST_SKIP;
+        return at_test_run(seed_alloc_suite());
+    }
+    if (argc == 2 && strcmp(argv[1], "nlopt_alloc") == 0) {
+#if AT_HAVE_NLOPT
+        if (!at_alloc_count_available("test_seed nlopt_alloc"))
+            return AT_TEST_SKIP;
+        return at_test_run(seed_nlopt_alloc_suite());
+#else
+        fprintf(stderr, "test_seed nlopt_alloc: built without NLopt: skipped\n");
         return AT_TEST_SKIP;
 #endif
     }

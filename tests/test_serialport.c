@@ -1,6 +1,7 @@
 /* tools/serial.c against the real libserialport: enumeration, and the failure causes of
  * an open as a user sees them (the sentence and armtrack-dump's exit status 1). A real
- * serial port is needed only for the "busy" case, which is skipped without one. */
+ * serial port is needed only for the "busy" case, and a non-root user for the permission
+ * case: each is its own meson test, a skip without its condition. */
 #define _POSIX_C_SOURCE 200809L
 
 #include <check.h>
@@ -112,14 +113,11 @@ START_TEST(test_directory)
 END_TEST
 
 /* Permission: a path inside a directory we may not search gives EACCES from stat() for a
- * non-root user; as root the mapping is only checked through test_classify. */
+ * non-root user. Its own meson test (test_serialport_permission): a skip as root, where
+ * the mapping is only checked through test_classify. */
 START_TEST(test_permission_message)
 {
-    if (geteuid() == 0) {
-        fprintf(stderr, "running as root: permission denied cannot be provoked; the errno "
-                        "mapping is checked in classify\n");
-        return;
-    }
+    ck_assert_int_ne(geteuid(), 0); /* main() runs this only for a non-root user */
     char dir[] = "/tmp/test_serialport_dir_XXXXXX";
     ck_assert_ptr_nonnull(mkdtemp(dir));
     char path[256];
@@ -137,39 +135,59 @@ START_TEST(test_permission_message)
 }
 END_TEST
 
-/* A real port, when the machine has one that opens: a second open is "busy". */
-START_TEST(test_busy)
+/* The first listed port that opens, into name; 0 when none does. */
+static int openable_port(char *name, size_t cap)
 {
     char *text = NULL, msg[256];
     size_t len = 0;
+    at_transport t;
+    int found = 0;
     FILE *f = open_memstream(&text, &len);
+    if (f == NULL)
+        return 0;
     int n = at_serial_list_ports(f, msg, sizeof msg);
     fclose(f);
-    int checked = 0;
-    for (char *line = text; n > 0 && line && *line && !checked;) {
+    if (at_serial_transport(&t) != AT_TP_OK) {
+        free(text);
+        return 0;
+    }
+    for (char *line = text; n > 0 && line && *line && !found;) {
         char *nl = strchr(line, '\n'), *tab = strchr(line, '\t');
+        if (nl == NULL)
+            break;
         *nl = '\0';
         if (tab)
             *tab = '\0';
-        if (tp.open(&tp, line) == AT_TP_OK) {
-            at_transport other;
-            ck_assert_int_eq(at_serial_transport(&other), AT_TP_OK);
-            int r = other.open(&other, line);
-            ck_assert_int_eq(r, AT_TP_BUSY);
-            ck_assert_ptr_nonnull(strstr(other.msg, "busy"));
-            at_serial_transport_free(&other);
-            at_tp_line l = {115200, 2, 1, 1};
-            ck_assert_int_eq(tp.configure(&tp, &l), AT_TP_OK);
-            uint8_t b[16];
-            ck_assert_int_ge(tp.read(&tp, b, sizeof b, 20), 0);
-            tp.close(&tp);
-            checked = 1;
+        if (t.open(&t, line) == AT_TP_OK) {
+            t.close(&t);
+            snprintf(name, cap, "%s", line);
+            found = 1;
         }
         line = nl + 1;
     }
-    if (!checked)
-        fprintf(stderr, "no serial port opens on this machine: busy not checked\n");
+    at_serial_transport_free(&t);
     free(text);
+    return found;
+}
+
+/* A real port (its own meson test, test_serialport_busy: a skip when no port opens here):
+ * a second open is "busy". */
+START_TEST(test_busy)
+{
+    char name[512];
+    ck_assert(openable_port(name, sizeof name)); /* main() runs this only when one does */
+    ck_assert_int_eq(tp.open(&tp, name), AT_TP_OK);
+    at_transport other;
+    ck_assert_int_eq(at_serial_transport(&other), AT_TP_OK);
+    int r = other.open(&other, name);
+    ck_assert_int_eq(r, AT_TP_BUSY);
+    ck_assert_ptr_nonnull(strstr(other.msg, "busy"));
+    at_serial_transport_free(&other);
+    at_tp_line l = {115200, 2, 1, 1};
+    ck_assert_int_eq(tp.configure(&tp, &l), AT_TP_OK);
+    uint8_t b[16];
+    ck_assert_int_ge(tp.read(&tp, b, sizeof b, 20), 0);
+    tp.close(&tp);
 }
 END_TEST
 
@@ -240,8 +258,6 @@ static Suite *serialport_suite(void)
     tcase_add_test(tc, test_dev_null);
     tcase_add_test(tc, test_regular_file);
     tcase_add_test(tc, test_directory);
-    tcase_add_test(tc, test_permission_message);
-    tcase_add_test(tc, test_busy);
     suite_add_tcase(s, tc);
     tc = tcase_create("exit_status");
     tcase_add_test(tc, test_live_main_missing);
@@ -250,8 +266,37 @@ static Suite *serialport_suite(void)
     return s;
 }
 
-int main(void)
+/* One case as its own suite (the cases that need a condition this machine may lack). */
+static Suite *one_case_suite(const char *name, const TTest *t)
 {
+    Suite *s = suite_create(name);
+    TCase *tc = tcase_create(name);
+    tcase_add_checked_fixture(tc, setup, teardown);
+    tcase_add_test(tc, t);
+    suite_add_tcase(s, tc);
+    return s;
+}
+
+int main(int argc, char **argv)
+{
+    char name[512];
+    if (argc == 2 && strcmp(argv[1], "permission") == 0) {
+        if (geteuid() == 0) {
+            fprintf(stderr, "test_serialport permission: running as root, permission denied "
+                            "cannot be provoked (the errno mapping is checked in classify): "
+                            "skipped\n");
+            return AT_TEST_SKIP;
+        }
+        return at_test_run(one_case_suite("permission", test_permission_message));
+    }
+    if (argc == 2 && strcmp(argv[1], "busy") == 0) {
+        if (!openable_port(name, sizeof name)) {
+            fprintf(stderr, "test_serialport busy: no serial port opens on this machine: "
+                            "skipped\n");
+            return AT_TEST_SKIP;
+        }
+        return at_test_run(one_case_suite("busy", test_busy));
+    }
     return at_test_run(serialport_suite());
 }
 #endif

@@ -373,8 +373,6 @@ static at_session_input g_in[2000];
 
 START_TEST(no_allocation)
 {
-    if (!at_alloc_count_available("test_session no_allocation"))
-        return;
     for (unsigned i = 0; i < 2000; i++) {
         double t = i * 0.01, x = 0.2;
         for (int r = 0; r < 3; r++) {
@@ -425,12 +423,27 @@ static Suite *session_suite(void)
     tcase_add_test(tc, change_of_rest_posture_is_not_a_repetition);
     tcase_add_test(tc, fidgets_and_long_holds);
     tcase_add_test(tc, bad_input_is_rejected_and_counted);
+    suite_add_tcase(s, tc);
+    return s;
+}
+
+/* The allocation count, as its own meson test (test_session_alloc): a skip where it cannot
+ * be counted (AddressSanitizer, valgrind). */
+static Suite *session_alloc_suite(void)
+{
+    Suite *s = suite_create("session_alloc");
+    TCase *tc = tcase_create("no_allocation");
     tcase_add_test(tc, no_allocation);
     suite_add_tcase(s, tc);
     return s;
 }
 
-int main(void)
+int main(int argc, char **argv)
 {
+    if (argc == 2 && strcmp(argv[1], "alloc") == 0) {
+        if (!at_alloc_count_available("test_session alloc"))
+            return AT_TEST_SKIP;
+        return at_test_run(session_alloc_suite());
+    }
     return at_test_run(session_suite());
 }
