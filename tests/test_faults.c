@@ -35,6 +35,7 @@
 #endif
 
 #define PERIOD_S 0.01 /* demo.xbus: 1152 ticks of 1/115200 s */
+#define DEG_PER_RAD (180.0 / 3.14159265358979323846)
 #define N_DATA 2000   /* BusData frames in demo.xbus */
 #define MAX_FRAMES 8192
 
@@ -593,6 +594,52 @@ static expect_drop expected_of(const unsigned char *drop, size_t n)
     return e;
 }
 
+/* The orientation across a long gap (0.25 s or more), against the truth: the tracker
+ * integrates the gap over its real duration with the rates at its two ends, so the
+ * orientation error after it is at most the error before it plus what that trapezoid
+ * misses (gap_angle_rad), grown by at most the fraction 1 − e^{−h·(tilt + heading gain)}
+ * that the filter's corrections can move it within the one step of length h (both gains
+ * are rates: corrections are first-order lags towards gravity and north), plus 0.5° for
+ * the filter's own step-to-step wander (assumed). Missing the rotation across the gap
+ * instead leaves the truth's whole rotation over it (46° for the first burst of 50).
+ * Shorter gaps are left to the position bounds: there the trapezoid misses almost nothing
+ * and that wander is all there is to see. */
+#define GAP_ORIENT_MIN 25         /* rows: 0.25 s */
+#define GAP_ORIENT_WANDER_RAD (0.5 / DEG_PER_RAD)
+static void check_gap_orientation(const char *what, const unsigned char *drop, const run_out *o,
+                                  const at_config *cfg)
+{
+    const double gains = (double)cfg->fusion.tilt_gain + (double)cfg->fusion.mag_gain;
+    double err_last = 0.0;
+    size_t j = 0, last = 0;
+    int have_last = 0;
+    for (size_t k = 0; k < N_DATA; k++) {
+        if (drop[k])
+            continue;
+        const at_pose *p = &o->pose[j++];
+        double dot = 0.0;
+        for (int i = 0; i < 4; i++)
+            dot += (double)p->q_ws[i] * demo_truth.q[k][i];
+        double err = 2.0 * acos(fmin(1.0, fabs(dot)));
+        if (have_last && k - last > GAP_ORIENT_MIN) {
+            double h = (double)(k - last) * PERIOD_S;
+            double bound = (err_last + gap_angle_rad(&demo_truth, last, k)) *
+                               (1.0 + (1.0 - exp(-h * gains))) +
+                           GAP_ORIENT_WANDER_RAD;
+            fprintf(stderr, "faults: %-28s gap %zu..%zu orientation error %.2f -> %.2f deg, "
+                            "bound %.2f deg\n",
+                    what, last, k, err_last * DEG_PER_RAD, err * DEG_PER_RAD,
+                    bound * DEG_PER_RAD);
+            ck_assert_msg(err <= bound, "%s: orientation error %.2f deg after the gap %zu..%zu, "
+                                        "bound %.2f deg", what, err * DEG_PER_RAD, last, k,
+                          bound * DEG_PER_RAD);
+        }
+        err_last = err;
+        last = k;
+        have_last = 1;
+    }
+}
+
 /* Builds the stream without the dropped frames, runs it and checks counts, flags, times. */
 static void run_dropped(const char *what, const unsigned char *drop, double abs_cm, double rel)
 {
@@ -624,6 +671,7 @@ static void run_dropped(const char *what, const unsigned char *drop, double abs_
                       what, k, !!(p->flags & AT_FLAG_GAP), want_gap);
         ck_assert_double_eq_tol(p->t_s, (double)k * PERIOD_S, T_TOL);
     }
+    check_gap_orientation(what, drop, &o, &cfg);
     check_absolute(what, &o, lost_bound_cm(what, drop, &demo_truth, &cfg));
     check_accuracy(what, &o, abs_cm, rel);
     run_free(&o);
@@ -669,7 +717,8 @@ END_TEST
  * for bursts of 50 the lost-motion requirement, 20.8 cm (the first burst falls in a reach
  * and misses 21.7 cm of wrist travel), is the tighter; measured 11.1 cm in double. With a
  * gap integrated as one period (the fusion step given the nominal period) 21.0 cm, and with
- * every stage given it 21.8 cm: both fail it. */
+ * every stage given it 21.8 cm: both fail it, narrowly; they fail the orientation check
+ * across the first burst (check_gap_orientation) by far: 45.6° against 8.3° (5.6° here). */
 static const struct {
     size_t len;
     double abs_cm, rel;
