@@ -35,10 +35,12 @@ typedef struct at_arm {
     /* Method 2's correction (correction.c): the window of snapshots, oldest first, and the
      * running integrals of the gravity-free acceleration (velocity u, position D) since an
      * origin that moves with each snapshot (only differences within the window count). */
+#if AT_HAVE_CORRECTION
     at_energy_snap win[AT_ENERGY_K];
     unsigned win_n;
     at_real win_u[3], win_D[3];
     at_real win_t;        /* time since the newest snapshot, s */
+#endif
 } at_arm;
 
 /* Joint limits the correction enforces (radians; CONTRACT §1 angles, anatomical). */

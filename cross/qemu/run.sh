@@ -3,7 +3,8 @@
 # semihosting) and compares the poses with the host's float build:
 #   1. qemu:      cross/qemu/fw_qemu.c + the cross-built core (build-emb-m4), newlib-nano libm
 #   2. host-same: the same fw_qemu.c compiled natively against build-emb-hostf (-Dscalar=float)
-#   3. dump:      build-emb-hostf's armtrack-dump --file RECORDING
+#   3. dump:      build-emb-hostf's armtrack-dump --file RECORDING --method chain (the firmware
+#                 runs method 3, see cross/fw_main.c)
 # and prints the largest difference of every column (qemu vs host-same, qemu vs dump).
 #
 # Usage: cross/qemu/run.sh [RECORDING.xbus]
@@ -97,14 +98,25 @@ if [ $rc -ne 0 ]; then
   exit 1
 fi
 echo "qemu run: qemu-system-arm -M mps2-an386 ran $(grep -vc '^[#t]' $out/qemu.csv) poses in" \
-  "$(python3 -c "print(f'{$end - $start:.1f}')") s; $(grep '^#' $out/qemu.csv)"
+  "$(python3 -c "print(f'{$end - $start:.1f}')") s; $(grep '^# processed' $out/qemu.csv)"
+# The measured stack beside the static bound of the calls the program makes below main
+# (the bound cross/link_check.sh holds the firmware to must not be beaten by a real run).
+used=$(sed -n 's/^# stack below main: \([0-9]*\) bytes.*/\1/p' $out/qemu.csv)
+bound=$(python3 cross/stack_depth.py build-emb-m4 at_init at_feed_bytes at_step at_get_pose \
+          at_get_stats | awk '/deepest entry point/ {print $4}')
+echo "qemu run: stack below main ${used:-?} bytes used (painted 4 KiB); static bound of the" \
+  "library calls ${bound:-?} bytes (cross/stack_depth.py)"
+if [ -z "$used" ] || [ -z "$bound" ] || [ "$used" -gt "$bound" ]; then
+  echo "qemu run: FAILED: the measured stack is above the static bound (or either is missing)"
+  exit 1
+fi
 
 # The same program on the host, and armtrack-dump.
 cc -std=c99 -O2 -DAT_FW_HOST -I$hostf/include -Iinclude cross/qemu/fw_qemu.c $out/fw_input.c \
   $hostf/lib/libarmtrack_internal.a $(grep -q 'AT_HAVE_NLOPT 1' $hostf/include/armtrack/at_build.h && echo -lnlopt) \
   -lm -o $out/fw_host || { echo "qemu run: FAILED: host build"; exit 1; }
 $out/fw_host >$out/host.csv || { echo "qemu run: FAILED: host program"; exit 1; }
-$hostf/tools/armtrack-dump --file "$rec" --format csv >$out/dump.csv 2>$out/dump.err ||
+$hostf/tools/armtrack-dump --file "$rec" --format csv --method chain >$out/dump.csv 2>$out/dump.err ||
   { echo "qemu run: FAILED: armtrack-dump"; head -3 $out/dump.err; exit 1; }
 
 python3 - $out/qemu.csv $out/host.csv $out/dump.csv "$tol" <<'PY'
