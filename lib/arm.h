@@ -40,6 +40,7 @@ typedef struct at_arm {
     unsigned win_n;
     at_real win_u[3], win_D[3];
     at_real win_t;        /* time since the newest snapshot, s */
+    at_real corr_pending[2]; /* the correction of θ and p not yet fed back */
 #endif
 } at_arm;
 

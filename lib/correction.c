@@ -47,6 +47,10 @@
  * of freedom, 3·8 window rows less 3·3 projected out and the 2 unknowns = 13: 27.7 (with
  * the assumed σ above; not tuned: a gate of 10 measured alike on the tasks, worse on some). */
 #define CORR_FIT_E AT_R(27.7)
+/* A correction is fed into the filter at a constant rate over this time, not as a step: a
+ * step of a few cm in the pose every 0.125 s is a speed pulse that a movement analysis
+ * (armtrack-report's repetitions, jerk) reads as motion. Assumed 1 s. */
+#define CORR_FEED_S AT_R(1.0)
 
 static at_real anneal_energy(const at_real *v, void *data)
 {
@@ -59,6 +63,7 @@ void at_correction_reset(at_arm *a)
     a->win_t = AT_R(0.0);
     at_v3_set(a->win_u, AT_R(0.0), AT_R(0.0), AT_R(0.0));
     at_v3_set(a->win_D, AT_R(0.0), AT_R(0.0), AT_R(0.0));
+    a->corr_pending[0] = a->corr_pending[1] = AT_R(0.0);
 }
 
 /* Appends a snapshot of the filter's state; the integrals' origin moves to it (the stored
@@ -79,8 +84,8 @@ static void push_snapshot(at_arm *a, const arm_in *in)
     at_energy_snap *sn = &a->win[a->win_n++];
     at_v3_copy(sn->x, in->x);
     at_m3_column(sn->z, in->R_wf, 2);
-    sn->theta = a->theta_rad;
-    sn->pron = a->pron_rad;
+    sn->theta = a->theta_rad + a->corr_pending[0]; /* the estimate as it will be */
+    sn->pron = a->pron_rad + a->corr_pending[1];
     at_v3_set(sn->D, AT_R(0.0), AT_R(0.0), AT_R(0.0));
     sn->t = AT_R(0.0);
     at_v3_set(a->win_u, AT_R(0.0), AT_R(0.0), AT_R(0.0));
@@ -112,6 +117,25 @@ void at_correction_step(at_arm *a, const arm_in *in, int resting, at_real dt, ar
 {
     const at_arm_settings *s = &a->set;
     at_elbow_filter_step(a, in, resting, dt, out);
+    /* With the forearm rotation held (--pron fixed) only θ could move, which the filter
+     * already observes well: measured on the functional tasks (bench/tasks.sh, 120 s) the
+     * θ-only search changed no task by more than 0.03 cm but shelf (26.95 → 28.42 cm), and
+     * its 0.125-s steps broke armtrack-report's repetition segmentation there
+     * (tests/report_sim.sh). So it searches only where p is estimated. */
+    if (!s->estimate_pron)
+        return;
+    /* feed the corrections in (see CORR_FEED_S) */
+    if (a->corr_pending[0] != AT_R(0.0) || a->corr_pending[1] != AT_R(0.0)) {
+        at_real k = dt >= CORR_FEED_S ? AT_R(1.0) : dt / CORR_FEED_S;
+        int hit = 0;
+        at_real d0 = k * a->corr_pending[0], d1 = k * a->corr_pending[1];
+        a->theta_rad = at_elbow_limit_clamp(a->theta_rad + d0, &hit);
+        a->pron_rad += d1;
+        a->corr_pending[0] -= d0;
+        a->corr_pending[1] -= d1;
+        pose_of(a, in, out);
+        out->at_limit = out->at_limit || hit;
+    }
     /* eq. (1): the gravity-free acceleration less the filter's estimate of its error,
      * integrated twice since the newest snapshot */
     for (int i = 0; i < 3; i++) {
@@ -180,14 +204,10 @@ void at_correction_step(at_arm *a, const arm_in *in, int resting, at_real dt, ar
         v[1] = AT_R(0.0);
     if (!(E <= CORR_FIT_E))
         v[0] = v[1] = AT_R(0.0);
-    int hit = 0;
-    a->theta_rad = at_elbow_limit_clamp(a->theta_rad + v[0], &hit);
-    if (s->estimate_pron)
-        a->pron_rad += v[1];
+    a->corr_pending[0] += v[0];
+    a->corr_pending[1] += v[1];
     for (unsigned k = 0; k < a->win_n; k++) {
         a->win[k].theta += v[0];
         a->win[k].pron += v[1];
     }
-    pose_of(a, in, out);
-    out->at_limit = out->at_limit || hit;
 }

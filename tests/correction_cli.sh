@@ -49,7 +49,7 @@ case_() {
         fails=$((fails + 1))
     fi
 }
-case_ drink "--pattern drink --duration 60 --seed 701" 7.5 1.0 0.8   # 6.98 vs 8.63 -> no LM 8.16
-case_ comb "--pattern comb --duration 60 --seed 704" 12.5 1.5 0.4    # 11.33 vs 14.18 -> no LM 12.12
+case_ drink "--pattern drink --duration 60 --seed 701" 8.2 0.5 0.2   # 7.71 vs 8.63 -> no LM 8.07
+case_ comb "--pattern comb --duration 60 --seed 704" 12.5 1.5 0.5    # 11.78 vs 14.18 -> no LM 12.71
 echo "correction_cli: $checks checks passed, $fails failed"
 [ "$fails" -eq 0 ]

@@ -122,6 +122,8 @@ static run_result run(const alloc_case *k, const recording *rec)
     c.model = k->model;
     c.arm.method = k->method;
     c.arm.seeder = k->seeder;
+    /* method 2's correction searches only where the forearm rotation is estimated */
+    c.arm.estimate_pron = k->method == AT_METHOD_ANNEALED && !k->two;
     if (k->two)
         c.upper_arm_sensor = 2;
     if (k->input == SAMPLES)

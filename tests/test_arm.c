@@ -348,13 +348,19 @@ static void fusion_at(at_fusion *f, const at_real q[4])
     f->gravity_m_s2 = AT_R(9.81);
 }
 
-static void init_arm(at_arm *a, at_method m, at_seeder sd)
+static void init_arm_pron(at_arm *a, at_method m, at_seeder sd, int pron)
 {
     at_arm_settings s;
     at_arm_settings_default(&s);
     s.method = m;
     s.seeder = sd;
+    s.estimate_pron = pron;
     ck_assert_int_eq(at_arm_init(a, &s), AT_OK);
+}
+
+static void init_arm(at_arm *a, at_method m, at_seeder sd)
+{
+    init_arm_pron(a, m, sd, 0);
 }
 
 START_TEST(test_step_exact_state)
@@ -396,7 +402,8 @@ START_TEST(test_step_annealed_corrects)
     at_real q[4] = {AT_R(0.5), AT_R(0.1), AT_R(0.2), AT_R(1.2)};
     at_arm a;
     at_fusion f;
-    init_arm(&a, AT_METHOD_ANNEALED, (at_seeder)_i);
+    /* the forearm rotation estimated: method 2's correction searches only then */
+    init_arm_pron(&a, AT_METHOD_ANNEALED, (at_seeder)_i, 1);
     a.theta_rad = q[3];
     fusion_at(&f, q);
     f.pos_m[0] += AT_R(0.006);
@@ -595,7 +602,7 @@ START_TEST(test_step_no_heap)
     at_real q[4] = {AT_R(0.5), AT_R(0.1), AT_R(0.2), AT_R(1.2)};
     at_arm a;
     at_fusion f;
-    init_arm(&a, AT_METHOD_ANNEALED, sd);
+    init_arm_pron(&a, AT_METHOD_ANNEALED, sd, 1); /* the correction searches (see above) */
     fusion_at(&f, q);
     at_pose pose;
     at_alloc_count = 0;
