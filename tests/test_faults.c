@@ -711,7 +711,8 @@ END_TEST
  * A burst in a reaching movement (0.8-1.4 s moves) loses the rotation over it: the
  * trapezoid across the gap sees only its end rates. 0.1 s is a small part of a move
  * (bound 2 cm or 25 %). 0.5 s can be half a move: tens of degrees of heading, which gravity
- * cannot correct (magnetometer off), stay wrong for the rest of the run -- 30° at the
+ * cannot correct and the magnetometer pulls back only over its 9-s time constant,
+ * stay wrong for seconds -- 30° at the
  * 0.5 m arm is 25 cm at the wrist. Bound: 15 cm or 100 % more (measured +3.2 and +8.7 cm
  * with two states of the arm estimator), i.e. degraded, not wild. Absolutely (lost_bound_cm):
  * for bursts of 50 the lost-motion requirement, 20.8 cm (the first burst falls in a reach

@@ -88,8 +88,8 @@ static void usage(FILE *f)
     fprintf(f, /* two strings: C99 compilers need support only 4095 characters in one */
             "Arm model:\n"
             "  --model arm|free     arm model (default) or sensor-only dead reckoning\n"
-            "  --method kinematic|annealed|chain   paper method 1, 2 (default), or the chain\n"
-            "                       estimator\n"
+            "  --method kinematic|annealed|chain   paper method 1, 2, or the chain\n"
+            "                       estimator (default %s)\n"
             "  --seeder builtin|nlopt              seeding of the correction (default builtin)\n"
             "  --upper-arm M --forearm M --sensor-from-wrist M   segment lengths (m;\n"
             "                       defaults %.2f, %.2f, %.2f)\n"
@@ -110,7 +110,8 @@ static void usage(FILE *f)
             "  --sensor-range mtx|mti|ACC,GYR   the sensors' range, for the saturation\n"
             "                       flag: MTx +-50 m/s^2, +-1200 deg/s (default); MTi +-50,\n"
             "                       +-300; or ACC in m/s^2, GYR in deg/s\n"
-            "  --mag-gain G         magnetometer heading correction, 1/s (default 0.2; 0 = off)\n"
+            "  --mag-gain G         magnetometer heading correction, 1/s (default 1/9: a 9-s\n"
+            "                       time constant; 0 = off)\n"
             "  --tilt-gain G        gravity (tilt) correction, 1/s (default 1/3; 0 = off)\n"
             "  --gyro-timing instant|interval   a gyro sample is the rate at its instant\n"
             "                       (Xsens MT9/MTx, default) or the mean over its interval\n"
@@ -122,7 +123,9 @@ static void usage(FILE *f)
             "  --help  --version\n"
             "Exit status: 0 success; 1 input/output or device failure; 2 bad usage or\n"
             "configuration; 3 the input held no usable sample.\n",
-            (double)d.arm.upper_arm_m, (double)d.arm.forearm_m, (double)d.arm.sensor_from_wrist_m, d.arm.rng_seed);
+            AT_HAVE_CORRECTION ? "annealed" : "chain: this build has no method 2",
+            (double)d.arm.upper_arm_m, (double)d.arm.forearm_m, (double)d.arm.sensor_from_wrist_m,
+            d.arm.rng_seed);
 }
 
 /* One line on stderr naming the cause, then the exit code. */
