@@ -5,7 +5,8 @@
 # --skip 3), the forearm rotation's RMS error against the truth's (pron from the truth's
 # segment frames: the flexion axis R_WU·e_y against the sensor's y and z, CONTRACT §1), and
 # for one sensor the reported per-row σ (wrist_sigma_m) against the real wrist error: its
-# mean, and the fraction of rows whose error is within 2σ (95 % if σ were right).
+# mean, the fraction of rows whose error is within 2σ (95 % if σ were right), and the
+# correlation of σ with the error over the rows (Pearson r; near 0: σ does not rank rows).
 # Seeds 401.. are not those of the CI guards (tests/accuracy_cli.sh) nor of bench/accuracy*.sh.
 # usage: bench/forearm_rotation.sh [BUILD_DIR]; env DURATION (default 60)
 set -u
@@ -20,7 +21,7 @@ done
 W=$(mktemp -d "${TMPDIR:-/tmp}/armtrack-pron.XXXXXX") || exit 2
 trap 'rm -rf "$W"' EXIT INT TERM
 jget() { grep "^  \"$2\":" "$1" | tr ',{}' '\n\n\n' | sed -n "s/^ *\"$3\": *\(.*\)$/\1/p" | head -n 1; }
-# score TRUTH EST SIDE: pron RMS (deg), σ mean (cm), fraction of rows with error <= 2σ
+# score TRUTH EST SIDE: pron RMS (deg), σ mean (cm), fraction of rows with error <= 2σ, r(σ, error)
 score() {
     awk -F, -v left="$3" '
     function rad(d) { return d * 3.14159265358979 / 180 }
@@ -56,14 +57,19 @@ score() {
             ez = $(c[ARGV[2], "wrist_z_m"]) - WZ[k]
             e = sqrt(ex * ex + ey * ey + ez * ez)
             ns++; ss += sg; if (e <= 2 * sg) in2++
+            se += e; sgg += sg * sg; see += e * e; sge += sg * e
         }
     }
     END {
         printf "%.1f", n ? sqrt(s2 / n) * 180 / 3.14159265358979 : -1
-        if (ns) printf " %.2f %.2f", ss / ns * 100, in2 / ns; else printf " - -"
+        if (ns) {
+            vs = sgg / ns - (ss / ns) ^ 2; ve = see / ns - (se / ns) ^ 2
+            r = (vs > 0 && ve > 0) ? (sge / ns - ss * se / ns / ns) / sqrt(vs * ve) : 0
+            printf " %.2f %.2f %.2f", ss / ns * 100, in2 / ns, r
+        } else printf " - - -"
     }' "$1" "$2"
 }
-printf "%-28s %-16s %8s %9s %8s %8s\n" trial tracking "wrist_cm" "pron_rms" "sigma_cm" "in_2sig"
+printf "%-28s %-16s %8s %9s %8s %8s %6s\n" trial tracking "wrist_cm" "pron_rms" "sigma_cm" "in_2sig" "r" 
 seed=400
 run() { # NAME "SIM ARGS"
     name=$1; sa=$2
@@ -82,7 +88,7 @@ run() { # NAME "SIM ARGS"
         "$DUMP" --file "$W/r.xbus" --side $side $args >"$W/e.csv" 2>/dev/null || continue
         "$EVAL" --estimate "$W/e.csv" --truth "$W/t.csv" --skip 3 --format json >"$W/e.json" 2>/dev/null
         sc=$(score "$W/t.csv" "$W/e.csv" $lf)
-        printf "%-28s %-16s %8.2f %9s %8s %8s\n" "$name" "$T" \
+        printf "%-28s %-16s %8.2f %9s %8s %8s %6s\n" "$name" "$T" \
             "$(awk -v m="$(jget "$W/e.json" wrist mean_m)" 'BEGIN { print m * 100 }')" $sc
     done
 }
@@ -93,5 +99,11 @@ run "reach, pron ±40°" "--pattern reach --pronation 40"
 run "arm left-right" "--pattern arm-leftright"
 run "random" "--pattern random"
 run "random, pron ±40°" "--pattern random --pronation 40"
+run "drink" "--pattern drink"
+run "reach3" "--pattern reach3"
+run "shelf" "--pattern shelf"
+run "key" "--pattern key"
+run "forearm, lengths +2 cm" "--pattern forearm --upper-arm 0.28 --forearm 0.26"
+run "drink, lengths -2 cm" "--pattern drink --upper-arm 0.24 --forearm 0.22"
 run "2 sensors, random, pron ±40°" "--pattern random --pronation 40 --sensors 2"
 run "2 sensors, forearm, pron, left" "--pattern forearm --pronation 40 --sensors 2 --side left"

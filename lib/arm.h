@@ -30,6 +30,8 @@ typedef struct at_arm {
     at_real still_s;      /* time the elbow has been still */
     at_real info_lp;      /* low-passed |∂(v_s)/∂θ|², how well the data see θ */
     at_real moving_s;     /* time the elbow has been moving (hysteresis of the pin) */
+    at_real nis_lp;       /* low-passed normalised innovation of the kinematic velocity */
+    at_real twist_rad;    /* ∫ −ω_F·x_F dt: the forearm's turn about its axis since the start */
     at_real P[AT_ARM_NX * AT_ARM_NX];
 } at_arm;
 

@@ -19,8 +19,10 @@
  * error: 0.02 m/s² and ~0.1 m/s² per 0.6°): initial σ (m/s²) and random walk ((m/s²)²/s). */
 #define EKF_BIAS0_M_S2 AT_R(0.05)
 #define EKF_Q_BIAS AT_R(1e-6)
-/* Noise of the kinematic velocity ω×s: gyro white noise 0.1 °/s/√Hz over 50 Hz is
- * 0.012 rad/s per sample, times |s|; plus a floor for the model (m/s). */
+/* Noise of the kinematic velocity ω×s: gyro white noise 0.1 °/s/√Hz (the MTx's, Xsens
+ * MT0100P rev. N §4.4) over 50 Hz is 0.012 rad/s per sample, times |s|; plus a floor for
+ * the model (m/s). Per sample, not per second: see README "Forearm rotation, the reported
+ * σ" (dropped samples) for why scaling it with dt does not remove the rate dependence. */
 #define EKF_GYR_NOISE_RAD_S AT_R(0.0125)
 #define EKF_VEL_FLOOR_M_S AT_R(0.002)
 /* Hinge prior: one of the two segments is nearly still about the flexion axis, the
@@ -115,6 +117,8 @@ void at_elbow_filter_reset(at_arm *a, at_real theta)
     a->still_s = AT_R(0.0);
     a->info_lp = AT_R(0.0);
     a->moving_s = AT_R(0.0);
+    a->nis_lp = AT_R(1.0);
+    a->twist_rad = AT_R(0.0);
     at_v3_set(a->pin_m, AT_R(0.0), AT_R(0.0), AT_R(0.0));
     for (int i = 0; i < NX * NX; i++)
         a->P[i] = AT_R(0.0);
@@ -135,9 +139,11 @@ void at_elbow_filter_reset(at_arm *a, at_real theta)
 /* One scalar measurement z = h(x) + noise (variance r), linearised as the row H, which has
  * nh ≤ 3 non-zero entries H[hi[k]] = hv[k]; nu is the innovation (already corrected for
  * earlier updates of this sample by the caller). Updates x and P (symmetric form; at these
- * sizes and with the process noise above P stays positive definite in float builds). */
-static void ekf_scalar(at_real x[NX], at_real P[NX * NX], const int *hi, const at_real *hv,
-                       int nh, at_real nu, at_real r)
+ * sizes and with the process noise above P stays positive definite in float builds).
+ * Returns the normalised innovation ν²/S (χ² with one degree of freedom, mean 1, when the
+ * model and its noise figures are right). */
+static at_real ekf_scalar(at_real x[NX], at_real P[NX * NX], const int *hi, const at_real *hv,
+                          int nh, at_real nu, at_real r)
 {
     at_real PH[NX], S = r;
     for (int i = 0; i < NX; i++) {
@@ -149,7 +155,7 @@ static void ekf_scalar(at_real x[NX], at_real P[NX * NX], const int *hi, const a
     for (int k = 0; k < nh; k++)
         S += hv[k] * PH[hi[k]];
     if (!(S > AT_R(0.0)))
-        return;
+        return AT_R(0.0);
     at_real g = nu / S, is = AT_R(1.0) / S;
     for (int i = 0; i < NX; i++)
         x[i] += PH[i] * g;
@@ -160,6 +166,7 @@ static void ekf_scalar(at_real x[NX], at_real P[NX * NX], const int *hi, const a
             P[i * NX + j] = P[j * NX + i] = v;
         }
     }
+    return nu * g;
 }
 
 /* The hinge frame's y and z for the forearm rotation p (x is the forearm's). */
@@ -183,6 +190,49 @@ static void ekf_elbow(const arm_in *in, const at_real zh[3], at_real L1, at_real
         e[i] = L1 * (c * in->x[i] + sn * zh[i]);
         ep[i] = L1 * (-sn * in->x[i] + c * zh[i]);
     }
+}
+
+/* The per-row σ of the wrist (at_pose::sigma_m): what the filter's covariance says about
+ * the posture (θ, p), made honest by what it cannot see. Independent parts, added as
+ * variances:
+ *   posture   L1²·(P_θθ + sin²θ·P_pp) (|∂e/∂θ| = L1, |∂e/∂p| = L1·sin θ, orthogonal),
+ *             times the normalised innovation's excess κ = max(1, NIS) where the model
+ *             does not fit the data (covariance matching; a low-passed χ² mean);
+ *   rotation  the forearm's turn about its own long axis since the start (∫ −ω_F·x_F dt)
+ *             less what the filter gave the forearm's rotation (p − p_start; none with
+ *             --pron fixed): one sensor cannot tell that turn from a humeral rotation,
+ *             which turns the hinge axis, and the elbow with it, about the forearm by as
+ *             much; taken whole as the elbow's chord 2·L1·sin(d/2) (not × sin θ: with the
+ *             axis wrong the flexion estimated about it is wrong too);
+ *   orientation the fused orientation's error turns the whole arm about the shoulder:
+ *             inclination 0.85°, heading 1.6° (this library's fusion on the seven BROAD
+ *             real-data trials, README "Orientation on real data", means);
+ *   lengths   each segment length as told to the tracker, ±1 cm (assumed: a tape between
+ *             bony landmarks, and the joint centres' offsets from them).
+ * Capped at L1 + L2: 2σ is then the largest error the arm's reach allows. */
+#define SIG_NIS_TAU_S AT_R(1.0)
+#define SIG_TILT_RAD (AT_R(0.85) * AT_DEG)
+#define SIG_HEADING_RAD (AT_R(1.6) * AT_DEG)
+#define SIG_LEN_M AT_R(0.01)
+
+static at_real wrist_sigma(const at_arm *a, const at_real x[NX], const at_real w[3])
+{
+    const at_arm_settings *s = &a->set;
+    at_real L1 = s->upper_arm_m, sn = at_sin(x[0]);
+    at_real kappa = a->nis_lp > AT_R(1.0) ? a->nis_lp : AT_R(1.0);
+    /* the twist the filter gave the upper arm, not the forearm's rotation (all of it with p
+     * held): the elbow's chord for that turn about the forearm axis, 2·sin(d/2) */
+    at_real d = at_fabs(a->twist_rad - (x[8] - s->start_pose_rad[4]));
+    d = d < AT_PI ? d : AT_PI;
+    at_real ch = AT_R(2.0) * at_sin(AT_R(0.5) * d);
+    at_real v = L1 * L1 * (kappa * (a->P[0] + sn * sn * a->P[8 * NX + 8]) + ch * ch);
+    at_real t2 = SIG_TILT_RAD * SIG_TILT_RAD, h2 = SIG_HEADING_RAD * SIG_HEADING_RAD;
+    /* E|δ × w|² for δ = (δx, δy, δz), σ = (tilt, tilt, heading) */
+    v += t2 * (w[0] * w[0] + w[1] * w[1] + AT_R(2.0) * w[2] * w[2]) +
+         h2 * (w[0] * w[0] + w[1] * w[1]);
+    v += AT_R(2.0) * SIG_LEN_M * SIG_LEN_M;
+    at_real sg = at_sqrt(v), cap = L1 + s->forearm_m;
+    return sg < cap ? sg : cap;
 }
 
 void at_elbow_filter_step(at_arm *a, const arm_in *in, int resting, at_real dt, arm_out *out)
@@ -221,6 +271,8 @@ void at_elbow_filter_step(at_arm *a, const arm_in *in, int resting, at_real dt, 
         P[9 * NX + 9] += EKF_Q_PRONDD * dt;
     }
 
+    /* the forearm's turn about its own axis since the start (ṗ's sign, CONTRACT §1) */
+    a->twist_rad -= at_v3_dot(in->omega, in->x) * dt;
     at_real x[NX] = {a->theta_rad, a->theta_dot_rad_s, a->v_s[0], a->v_s[1], a->v_s[2],
                      a->acc_bias[0], a->acc_bias[1], a->acc_bias[2], a->pron_rad,
                      a->pron_dot_rad_s};
@@ -251,7 +303,7 @@ void at_elbow_filter_step(at_arm *a, const arm_in *in, int resting, at_real dt, 
         a->info_lp += ki * (at_v3_dot(h0v, h0v) - a->info_lp);
     }
     at_real sig = EKF_GYR_NOISE_RAD_S * at_v3_norm(sp) + EKF_VEL_FLOOR_M_S;
-    at_real rv = sig * sig;
+    at_real rv = sig * sig, nis = AT_R(0.0);
     for (int k = 0; k < 3; k++) {
         /* h_k = v_k − (ω×s)_k − θ̇·e'_k − ṗ·u_k at x0; z = 0 */
         at_real h0 = x0[2 + k] - ws[k] - x0[1] * ep[k] - x0[9] * u[k];
@@ -266,7 +318,14 @@ void at_elbow_filter_step(at_arm *a, const arm_in *in, int resting, at_real dt, 
         at_real hl = h0;
         for (int j = 0; j < 5; j++)
             hl += hv[j] * (x[hi[j]] - x0[hi[j]]);
-        ekf_scalar(x, P, hi, hv, 5, -hl, rv);
+        nis += ekf_scalar(x, P, hi, hv, 5, -hl, rv);
+    }
+    {
+        /* covariance matching (Mehra 1972): the mean normalised innovation of the kinematic
+         * velocity, low-passed; above 1 the model does not fit (the forearm turning while
+         * its rotation is held, the shoulder moving) and P understates the error */
+        at_real kn = dt / (SIG_NIS_TAU_S + dt);
+        a->nis_lp += kn * (nis / AT_R(3.0) - a->nis_lp);
     }
     {
         /* the hinge prior (see EKF_S_ELBOW_RATE) */
@@ -362,10 +421,7 @@ void at_elbow_filter_step(at_arm *a, const arm_in *in, int resting, at_real dt, 
     at_v3_copy(out->vel, a->v_s);
     at_arm_hinge_frame(in->R_wf, x[8], out->R_wf);
     out->pron = x[8];
-    /* σ of the elbow (and wrist) position from θ and p: |∂e/∂θ| = L1, |∂e/∂p| = L1·sin θ,
-     * the two directions orthogonal */
-    at_real sn = at_sin(x[0]);
-    out->sigma_m = L1 * at_sqrt(P[0] + sn * sn * P[8 * NX + 8]);
+    out->sigma_m = wrist_sigma(a, x, out->wrist);
     out->at_limit = hit;
     out->feedback = 1;
 }

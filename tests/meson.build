@@ -113,6 +113,12 @@ if get_option('two_sensor') and tool_exes.has_key('armtrack-dump') and tool_exes
     tool_exes['armtrack-dump'], tool_exes['armtrack-eval']], suite: 'accuracy', timeout: 300)
 endif
 
+# The one-sensor per-row σ against the real error on short simulated trials.
+if tool_exes.has_key('armtrack-dump') and tool_exes.has_key('armtrack-sim')
+  test('sigma_cli', find_program('sh'), args: [files('sigma_cli.sh'), tool_exes['armtrack-sim'],
+    tool_exes['armtrack-dump']], suite: 'accuracy', timeout: 300)
+endif
+
 # bench/tasks.sh (the functional-task table) end to end on a small grid.
 if tool_exes.has_key('armtrack-dump') and tool_exes.has_key('armtrack-sim') and tool_exes.has_key('armtrack-eval')
   test('tasks_bench', find_program('sh'), args: [files('tasks_bench.sh'),

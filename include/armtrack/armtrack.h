@@ -179,10 +179,13 @@ typedef struct at_pose {
     at_real sh_flex_rad, sh_abd_rad, sh_rot_rad, elbow_flex_rad;
     at_real pron_rad;       /**< forearm pronation (CONTRACT §1: 0 palm forward, + pronation) */
     at_real sigma_m;        /**< one-sensor estimator (methods 2, 3): standard deviation of the
-                                 elbow and wrist positions from its covariance of the elbow
-                                 flexion and forearm rotation (what the data leave open about
-                                 the arm's posture given the forearm's orientation; not the
-                                 heading or dead-reckoning error); NaN where not estimated */
+                                 wrist position: the filter's covariance of the elbow flexion
+                                 and forearm rotation (inflated where its innovations exceed
+                                 their prediction), the forearm's turn about its own axis the
+                                 filter could not attribute (all of it with the rotation held),
+                                 the orientation's and the segment lengths' errors; at most
+                                 the arm's length (README "Forearm rotation, the reported
+                                 σ"); NaN where not estimated */
     uint32_t flags;         /**< AT_FLAG_* */
     unsigned anneal_iterations; /**< iterations the correction took for this sample */
     at_real energy;         /**< constraint energy after the correction */

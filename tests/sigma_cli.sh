@@ -1,0 +1,73 @@
+#!/bin/sh
+# The per-row σ (wrist_sigma_m) is an uncertainty, not a decoration: on short simulated
+# trials (30 s, one sensor, method 3) the fraction of rows whose real wrist error is within
+# 2σ must be high (0.95 for a calibrated σ), σ must stay small where the posture is seen
+# (the forearm pattern, no forearm rotation) and be large where one sensor can only guess
+# (drinking with the forearm's rotation held at the start's, --pron fixed: the elbow may be
+# anywhere on its circle). The bounds are absolute, set from the values measured (double
+# and float builds) with a margin, and checked to FAIL with σ replaced by a constant 2 cm
+# (drinking: within 2σ 1.00 -> 0.03, σ 43 -> 2 cm) or by the filter's covariance alone
+# (the earlier formula, L1·√(P_θθ + sin²θ·P_pp): within 2σ 0.02–0.37 in all four trials).
+# The seeds are not those of bench/forearm_rotation.sh, which reports the README's figures.
+# usage: sigma_cli.sh SIM DUMP
+set -u
+SIM=${1:?usage: sigma_cli.sh SIM DUMP}
+DUMP=${2:?}
+W=$(mktemp -d "${TMPDIR:-/tmp}/sigma_cli.XXXXXX") || exit 1
+trap 'rm -rf "$W"' EXIT INT TERM
+fails=0
+# score TRUTH EST: "in_2sig mean_sigma_cm mean_error_cm" over the rows after 3 s
+score() {
+    awk -F, '
+    FNR == 1 { for (i = 1; i <= NF; i++) c[FILENAME, $i] = i; next }
+    FILENAME == ARGV[1] {
+        k = sprintf("%.2f", $1)
+        X[k] = $(c[ARGV[1], "wrist_x_m"]); Y[k] = $(c[ARGV[1], "wrist_y_m"]); Z[k] = $(c[ARGV[1], "wrist_z_m"])
+        next
+    }
+    {
+        k = sprintf("%.2f", $1)
+        if ($1 < 3 || !(k in X)) next
+        sg = $(c[ARGV[2], "wrist_sigma_m"])
+        if (sg == "" || sg != sg + 0) { bad++; next }
+        ex = $(c[ARGV[2], "wrist_x_m"]) - X[k]; ey = $(c[ARGV[2], "wrist_y_m"]) - Y[k]
+        ez = $(c[ARGV[2], "wrist_z_m"]) - Z[k]
+        e = sqrt(ex * ex + ey * ey + ez * ez)
+        n++; ss += sg; se += e; if (e <= 2 * sg) in2++
+    }
+    END {
+        if (!n || bad) { print "- - -"; exit }
+        printf "%.3f %.2f %.2f\n", in2 / n, ss / n * 100, se / n * 100
+    }' "$1" "$2"
+}
+# check NAME VALUE OP BOUND
+check() {
+    if awk -v v="$2" -v b="$4" -v op="$3" 'BEGIN { if (v == "-" || v != v + 0) exit 1
+        exit !((op == ">=") ? v >= b : v <= b) }'; then
+        echo "ok   $1: $2 $3 $4"
+    else
+        echo "FAIL $1: got '$2', want $3 $4" >&2
+        fails=$((fails + 1))
+    fi
+}
+# run NAME SEED PATTERN PRON: prints the score
+run() {
+    "$SIM" --pattern "$3" --duration 30 --seed "$2" --output "$W/$1.xbus" --truth "$W/$1.csv" \
+        2>"$W/$1.err" || { echo "FAIL $1: armtrack-sim" >&2; cat "$W/$1.err" >&2; return 1; }
+    "$DUMP" --file "$W/$1.xbus" --method chain --pron "$4" >"$W/$1.est.csv" 2>"$W/$1.err" ||
+        { echo "FAIL $1: armtrack-dump" >&2; cat "$W/$1.err" >&2; return 1; }
+    score "$W/$1.csv" "$W/$1.est.csv"
+}
+set -- $(run forearm_fixed 601 forearm fixed) ; ff_in=${1:--}; ff_sg=${2:--}; echo "forearm, --pron fixed: in_2sig $ff_in, σ $ff_sg cm, error ${3:--} cm"
+set -- $(run forearm_est 601 forearm estimate); fe_in=${1:--}; fe_sg=${2:--}; echo "forearm, --pron estimate: in_2sig $fe_in, σ $fe_sg cm, error ${3:--} cm"
+set -- $(run drink_fixed 602 drink fixed); df_in=${1:--}; df_sg=${2:--}; echo "drink, --pron fixed: in_2sig $df_in, σ $df_sg cm, error ${3:--} cm"
+set -- $(run key_est 603 key estimate); ke_in=${1:--}; ke_sg=${2:--}; echo "key, --pron estimate: in_2sig $ke_in, σ $ke_sg cm, error ${3:--} cm"
+check "forearm fixed: rows within 2σ" "$ff_in" ">=" 0.85
+check "forearm fixed: mean σ (cm), the posture is seen" "$ff_sg" "<=" 5
+check "forearm estimate: rows within 2σ" "$fe_in" ">=" 0.85
+check "forearm estimate: mean σ (cm)" "$fe_sg" "<=" 5
+check "drink fixed: rows within 2σ" "$df_in" ">=" 0.85
+check "drink fixed: mean σ (cm), a guess says so" "$df_sg" ">=" 20
+check "key estimate: rows within 2σ" "$ke_in" ">=" 0.5
+[ "$fails" -eq 0 ] || { echo "sigma_cli: $fails check(s) failed" >&2; exit 1; }
+echo "sigma_cli: all checks passed"
