@@ -205,14 +205,14 @@ static void ekf_elbow(const arm_in *in, const at_real zh[3], at_real L1, at_real
  *             much; taken whole as the elbow's chord 2·L1·sin(d/2) (not × sin θ: with the
  *             axis wrong the flexion estimated about it is wrong too);
  *   orientation the fused orientation's error turns the whole arm about the shoulder:
- *             inclination 0.85°, heading 1.6° (this library's fusion on the seven BROAD
+ *             inclination 0.85°, heading 1.44° (this library's fusion on the seven BROAD
  *             real-data trials, README "Orientation on real data", means);
  *   lengths   each segment length as told to the tracker, ±1 cm (assumed: a tape between
  *             bony landmarks, and the joint centres' offsets from them).
  * Capped at L1 + L2: 2σ is then the largest error the arm's reach allows. */
 #define SIG_NIS_TAU_S AT_R(1.0)
 #define SIG_TILT_RAD (AT_R(0.85) * AT_DEG)
-#define SIG_HEADING_RAD (AT_R(1.6) * AT_DEG)
+#define SIG_HEADING_RAD (AT_R(1.44) * AT_DEG)
 #define SIG_LEN_M AT_R(0.01)
 
 static at_real wrist_sigma(const at_arm *a, const at_real x[NX], const at_real w[3])
