@@ -252,7 +252,7 @@ typedef struct at_stats {
  *  8.3–8.5 KiB with two-sensor support:
  *  two-sensor tracking runs a one-sensor estimate alongside, for the fall-back). */
 #if AT_USE_FLOAT
-#define AT_TRACKER_CORE_SIZE (AT_HAVE_TWO_SENSOR ? 5376u : 2816u)
+#define AT_TRACKER_CORE_SIZE (AT_HAVE_TWO_SENSOR ? 5376u : AT_HAVE_CORRECTION ? 2816u : 2304u)
 #else
 #define AT_TRACKER_CORE_SIZE (AT_HAVE_TWO_SENSOR ? 9728u : 5120u)
 #endif
