@@ -371,6 +371,10 @@ static void mag_in_e(const at_orient *o, const at_real m_b[3], at_real me[3])
 
 static at_real wrap_pi(at_real a)
 {
+    /* the loops below are for the usual one or two turns; a far larger angle (a pathological
+     * gap) is folded in one step, so the cost stays bounded (in float a - 2π can equal a) */
+    if (at_fabs(a) > AT_R(64.0) * AT_PI)
+        a = at_atan2(at_sin(a), at_cos(a));
     while (a > AT_PI)
         a -= AT_R(2.0) * AT_PI;
     while (a < -AT_PI)
@@ -390,6 +394,13 @@ static void set_heading(at_orient *o, at_real d)
  * 1/√x (their rounding would otherwise scale R). */
 static void turn_heading(at_orient *o, at_real d)
 {
+    /* a long gap (up to 32768 periods) can bring a turn the 3rd-order step would not keep
+     * on the unit circle (its error grows as d⁴/24, the Newton step diverges past |d| ~ 1):
+     * turn exactly then */
+    if (!(at_fabs(d) <= AT_R(0.05))) {
+        set_heading(o, o->head_rad + d);
+        return;
+    }
     at_real d2 = d * d, cd = AT_R(1.0) - AT_R(0.5) * d2;
     at_real sd = d * (AT_R(1.0) - d2 * (AT_R(1.0) / AT_R(6.0)));
     at_real c = o->head_c * cd - o->head_s * sd, s = o->head_s * cd + o->head_c * sd;
@@ -554,7 +565,10 @@ void at_orient_mag(at_orient *o, const at_real m_b[3], const at_real w_rad_s[3],
     at_real gw[3];
     o_apply(gw, o->G, w_rad_s);
     at_real phi = o->C[6] * gw[0] + o->C[7] * gw[1] + o->C[8] * gw[2];
-    o->spin_ms += dt_s * (AT_R(1.0) / AT_SPIN_MS_TAU_S) * (phi * phi - o->spin_ms);
+    /* first-order low-pass; over a gap longer than its time constant the mean square is
+     * the latest value (an unclamped dt/τ > 2 would make it diverge, even negative) */
+    at_real a_ms = dt_s * (AT_R(1.0) / AT_SPIN_MS_TAU_S);
+    o->spin_ms += (a_ms < AT_R(1.0) ? a_ms : AT_R(1.0)) * (phi * phi - o->spin_ms);
     o->spin_turn_rad += o->spin_scale * phi * dt_s;
     if (at_hardiron_add(&o->hi, m_b, dt_s))
         mag_new_offset(o, m_b);

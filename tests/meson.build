@@ -181,3 +181,12 @@ endif
 # library file: the compiler's file:line error is shown and the exit status is non-zero.
 test('run_sh_errors', find_program('sh'), args: [files('run_sh_errors.sh'),
   meson.project_source_root()], suite: 'tools', timeout: 120)
+
+# The CSV/raw-sample fuzz target's corpus (with the inputs it once crashed on) replayed in
+# the plain suite: each abort of an invariant fails the test in every build.
+corpus_csv_replay = executable('corpus_csv_replay',
+  ['corpus_replay.c', '../fuzz/fuzz_csv.c', '../tools/imu_csv.c'],
+  include_directories: [inc, include_directories('../tools')],
+  link_with: libarmtrack_internal, dependencies: [m_dep])
+test('corpus_csv_replay', corpus_csv_replay,
+  args: [meson.project_source_root() / 'fuzz' / 'corpus_csv'], suite: 'faults', timeout: 300)
