@@ -176,24 +176,13 @@ int main(int argc, char **argv)
                 /* Rz(−ψ0) ⊗ e has the twist ψ − ψ0 */
                 double hd = fabs(orient_err_wrap(psi - atan2(os, oc)));
                 s_head9 += hd * hd;
+                double inc = orient_err_inclination(e), tot = orient_err_total(e);
+                s_inc += inc * inc;
+                s_head += psi * psi;
+                s_tot += tot * tot;
+                n++;
             }
         }
-    }
-    for (size_t i = 0; i < est.n; i++) {
-        if (match[i] < 0 || !est.r[i].has_q)
-            continue;
-        const row *t = &tru.r[match[i]];
-        if (!t->move || !t->has_q)
-            continue;
-        double e[4];
-        orient_err_quat(est.r[i].q, t->q, e);
-        double inc = orient_err_inclination(e);
-        double head = fabs(orient_err_twist(e));
-        double tot = orient_err_total(e);
-        s_inc += inc * inc;
-        s_head += head * head;
-        s_tot += tot * tot;
-        n++;
     }
     /* position after rest → motion transitions */
     const double horizon[3] = {1.0, 2.0, 5.0};
