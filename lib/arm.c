@@ -167,7 +167,7 @@ static void forearm_rate(const at_arm *a, const at_fusion *f, arm_in *in, at_rea
     at_m3_mul_nt(dR, in->R_wf, a->R_prev);
     at_m3_to_rotvec(in->omega, dR);
     at_v3_scale(in->omega, in->omega, AT_R(1.0) / dt);
-    at_m3_apply(hi_w, f->R_ws, f->w_higher);
+    at_m3_apply(hi_w, f->R_ws, f->w_step_less_sample);
     in->omega[0] -= left ? -hi_w[0] : hi_w[0];
     in->omega[1] -= hi_w[1];
     in->omega[2] -= left ? -hi_w[2] : hi_w[2];
@@ -219,12 +219,14 @@ void at_arm_step(at_arm *a, at_fusion *f, at_real dt, at_pose *pose)
      * and heading corrections included, or positions from R and velocities from ω = v/s
      * part ways (the gyro's rate alone lowered the mean error slightly but failed the 120-s
      * drift test in 3 of 6 seed sets of bench/accuracy.sh, SEED_BASE=1..6, against none).
-     * Less the Magnus step's higher-order terms (w_higher): they weight the last
-     * three gyro samples (−1, 8, 5)/12, 25 % more noise variance than the trapezoid's, and
-     * this filter differentiates ω×r once more; what they add to the orientation over a
-     * trial is micro-radians. Measured on 6 seed sets, forearm pattern: 0.09–0.17 cm more
-     * mean error with them in. A left arm is computed in the mirror image, where ω, a
-     * pseudovector, is −M·ω. */
+     * The step's mean gyro rate in it is replaced by the sample's own rate
+     * (w_step_less_sample): ω must be the rate at the instant the velocity (eq. (1), the
+     * trapezoid of instantaneous accelerations) and R_WF are valid, not the mean over the
+     * step, which is the rate dt/2 earlier (a lag that grew with dt: dropped samples and
+     * lower rates scored better, README "Forearm rotation, the reported σ"). For gyros that
+     * report the interval's mean (AT_RATE_INTERVAL_MEAN) ω stays that mean, as the velocity
+     * integrated from interval-mean accelerations is centred there too. A left arm is
+     * computed in the mirror image, where ω, a pseudovector, is −M·ω. */
     at_v3_set(in.omega, AT_R(0.0), AT_R(0.0), AT_R(0.0));
     if (a->have_prev && dt > AT_R(0.0))
         forearm_rate(a, f, &in, dt, left);

@@ -28,6 +28,8 @@ typedef struct at_arm {
     at_real pin_m[3];     /* elbow ZUPT: where the elbow is held while it is still */
     at_real ae_lp[3];     /* low-passed elbow acceleration, for the stillness test */
     at_real wr_prev[3];   /* ω×r of the previous sample */
+    at_real omega_prev[3]; /* ω of the previous sample, for the kinematic velocity's Jacobian */
+    at_real period_s;     /* the shortest step since the reset: the sampling period */
     at_real still_s;      /* time the elbow has been still */
     at_real info_lp;      /* low-passed |∂(v_s)/∂θ|², how well the data see θ */
     at_real moving_s;     /* time the elbow has been moving (hysteresis of the pin) */

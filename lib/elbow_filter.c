@@ -19,11 +19,13 @@
  * error: 0.02 m/s² and ~0.1 m/s² per 0.6°): initial σ (m/s²) and random walk ((m/s²)²/s). */
 #define EKF_BIAS0_M_S2 AT_R(0.05)
 #define EKF_Q_BIAS AT_R(1e-6)
-/* Noise of the kinematic velocity ω×s: gyro white noise 0.1 °/s/√Hz (the MTx's, Xsens
- * MT0100P rev. N §4.4) over 50 Hz is 0.012 rad/s per sample, times |s|; plus a floor for
- * the model (m/s). Per sample, not per second: see README "Forearm rotation, the reported
- * σ" (dropped samples) for why scaling it with dt does not remove the rate dependence. */
-#define EKF_GYR_NOISE_RAD_S AT_R(0.0125)
+/* Noise of the kinematic velocity ω×s: ω is one gyro sample (see at_arm_step), whose white
+ * noise of density 0.1 °/s/√Hz (the MTx's, Xsens MT0100P rev. N §4.4) over the band up to
+ * half the sampling rate is N/√(2·T) per sample, T the sampling period (0.012 rad/s at
+ * 100 Hz), times |s|; plus a floor for the model (m/s). A per-sample figure: a gap does
+ * not make the sample after it less noisy, so T is the period, the shortest step seen
+ * (gaps only lengthen a step), not dt. */
+#define EKF_GYR_DENSITY_RAD_S_RTHZ (AT_R(0.1) * AT_DEG)
 #define EKF_VEL_FLOOR_M_S AT_R(0.002)
 /* Hinge prior: one of the two segments is nearly still about the flexion axis, the
  * forearm relative to the upper arm (θ̇ ≈ 0: patterns 2 and 3) or the upper arm (β =
@@ -114,6 +116,8 @@ void at_elbow_filter_reset(at_arm *a, at_real theta)
     at_v3_set(a->acc_bias, AT_R(0.0), AT_R(0.0), AT_R(0.0));
     at_v3_set(a->ae_lp, AT_R(0.0), AT_R(0.0), AT_R(0.0));
     at_v3_set(a->wr_prev, AT_R(0.0), AT_R(0.0), AT_R(0.0));
+    at_v3_set(a->omega_prev, AT_R(0.0), AT_R(0.0), AT_R(0.0));
+    a->period_s = AT_R(0.0);
     a->still_s = AT_R(0.0);
     a->info_lp = AT_R(0.0);
     a->moving_s = AT_R(0.0);
@@ -291,8 +295,17 @@ void at_elbow_filter_step(at_arm *a, const arm_in *in, int resting, at_real dt, 
         up[i] = -L1 * cth * yh[i]; /* ∂u/∂θ = x_F × e' */
     }
     at_v3_cross(ws, in->omega, sp);
-    at_v3_cross(wep, in->omega, ep);
-    at_v3_cross(wu, in->omega, u);
+    /* The Jacobian's ω-terms take the previous sample's rate. With this sample's, its
+     * white noise n enters both the innovation (−n×s) and ∂h/∂θ (−n×e'), so that gain and
+     * innovation correlate: E[(n×e')·(n×s)] = 2σ²·e'·s = −2σ²·L1·ls·sin θ pushes θ the
+     * same way at every sample (errors in variables), by σ² = N²/(2·T) per sample at 1/T
+     * samples a second. Measured (forearm pattern, seed 7, 60 s, MTx-like noise): 2.84 cm
+     * at 100 Hz, 6.62 cm at 200 Hz, against 1.79 and 1.74 cm with the previous rate, and
+     * 1.74 cm at both with the noise off. A rate one sample older only moves the point of
+     * linearisation, by T·ω̇; its noise is independent of this sample's. */
+    at_v3_cross(wep, a->omega_prev, ep);
+    at_v3_cross(wu, a->omega_prev, u);
+    at_v3_copy(a->omega_prev, in->omega);
     {
         /* ∂h/∂θ = −ω_U × e' (ω_U = ω_F − θ̇·y): zero when the upper arm is still or turns
          * about e' (patterns 1 and 3), where only the priors hold θ */
@@ -302,7 +315,10 @@ void at_elbow_filter_step(at_arm *a, const arm_in *in, int resting, at_real dt, 
         at_real ki = dt / (EKF_INFO_TAU_S + dt);
         a->info_lp += ki * (at_v3_dot(h0v, h0v) - a->info_lp);
     }
-    at_real sig = EKF_GYR_NOISE_RAD_S * at_v3_norm(sp) + EKF_VEL_FLOOR_M_S;
+    if (!(a->period_s > AT_R(0.0)) || dt < a->period_s)
+        a->period_s = dt;
+    at_real sig = EKF_GYR_DENSITY_RAD_S_RTHZ * at_sqrt(AT_R(0.5) / a->period_s) * at_v3_norm(sp) +
+                  EKF_VEL_FLOOR_M_S;
     at_real rv = sig * sig, nis = AT_R(0.0);
     for (int k = 0; k < 3; k++) {
         /* h_k = v_k − (ω×s)_k − θ̇·e'_k − ṗ·u_k at x0; z = 0 */

@@ -161,7 +161,7 @@ void at_fusion_init(at_fusion *f, const at_fusion_settings *s, const at_real R_w
     iv_copy(f->acc_w_prev, zero);
     iv_copy(f->w_prev, zero);
     iv_copy(f->w_prev2, zero);
-    iv_copy(f->w_higher, zero);
+    iv_copy(f->w_step_less_sample, zero);
     f->dt_prev = AT_R(0.0);
     f->have_w_prev = 0;
     iv_copy(f->v_onset, zero);
@@ -288,21 +288,14 @@ static void init_rest_step(at_fusion *f, const at_real acc[3], const at_real gyr
     f->at_rest = 1;
 }
 
-/* The step's mean rate for the orientation (at_orient_step_rate) and what its Magnus terms
- * add to the 2nd-order one (w_higher), then the history moves on. */
+/* The step's mean rate for the orientation (at_orient_step_rate) and how it differs from
+ * the sample's own rate (w_step_less_sample), then the history moves on. */
 static void step_rate(at_fusion *f, const at_real w[3], at_real dt, at_real w_int[3])
 {
     const at_fusion_settings *s = &f->set;
-    at_real w2[3];
-    if (s->gyr_timing == AT_RATE_INSTANT && f->have_w_prev) {
-        iv_add(w2, w, f->w_prev);
-        iv_scale(w2, w2, AT_R(0.5));
-    } else {
-        iv_copy(w2, w);
-    }
     at_orient_step_rate(w_int, w, f->w_prev, f->w_prev2, f->have_w_prev, dt, f->dt_prev,
                         s->gyr_timing, s->integrator);
-    iv_sub(f->w_higher, w_int, w2);
+    iv_sub(f->w_step_less_sample, w_int, w);
     iv_copy(f->w_prev2, f->w_prev);
     iv_copy(f->w_prev, w);
     f->dt_prev = dt;

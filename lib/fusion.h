@@ -18,10 +18,12 @@ typedef struct at_fusion {
     at_real vel_m_s[3];   /* velocity of the sensor in W */
     at_real pos_m[3];     /* position of the sensor in W */
     at_real gyr_bias[3];  /* current gyroscope bias estimate, rad/s */
-    at_real w_higher[3];  /* the Magnus terms of the last step's mean rate, sensor frame: the
-                             rate R was turned by minus the 2nd-order one (trapezoid of the
-                             end rates, or the interval mean); zero for PAPER and EXPMAP.
-                             The arm model takes them out of the rate it differences from R */
+    at_real w_step_less_sample[3]; /* the rate R was last turned by (the step's mean rate,
+                             Magnus terms included) less the sample's own bias-corrected
+                             rate, sensor frame. The arm model takes it out of the rate it
+                             differences from R: ω is then the rate at the instant the
+                             velocity and R are valid (at_rate_timing), tilt and heading
+                             corrections kept */
     at_real gravity_m_s2; /* |g| in use */
     int initialised;      /* 0 while the initial rest is being averaged */
     int at_rest;

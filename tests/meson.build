@@ -133,6 +133,12 @@ if tool_exes.has_key('armtrack-dump') and tool_exes.has_key('armtrack-sim') and 
     tool_exes['armtrack-dump'], tool_exes['armtrack-eval']], suite: 'accuracy', timeout: 300)
 endif
 
+# The one-sensor estimate does not improve at a lower rate or with dropped samples.
+if tool_exes.has_key('armtrack-dump') and tool_exes.has_key('armtrack-sim') and tool_exes.has_key('armtrack-eval')
+  test('rate_cli', find_program('sh'), args: [files('rate_cli.sh'), tool_exes['armtrack-sim'],
+    tool_exes['armtrack-dump'], tool_exes['armtrack-eval']], suite: 'accuracy', timeout: 300)
+endif
+
 # The one-sensor per-row σ against the real error on short simulated trials.
 if tool_exes.has_key('armtrack-dump') and tool_exes.has_key('armtrack-sim')
   test('sigma_cli', find_program('sh'), args: [files('sigma_cli.sh'), tool_exes['armtrack-sim'],

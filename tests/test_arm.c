@@ -746,6 +746,67 @@ START_TEST(test_sigma_and_pron_setting)
 }
 END_TEST
 
+/* The forearm's rate the elbow filter compares with the dead-reckoned velocity is the rate
+ * at the sample's instant, the instant that velocity (eq. (1), the trapezoid of
+ * instantaneous accelerations) and R_WF are valid, also after a dropped sample. By hand:
+ * the sensor in the start posture (x_S down, along −z_W) turns about x_S at a rate growing
+ * linearly, w = (α·τ, 0, 0) for instantaneous samples, τ the time since the ramp began;
+ * the accelerometer reads (−g, 0, 0) throughout (a turn about its own vertical axis). In W
+ * the rate at sample k is (0, 0, −α·τ_k) exactly. The mean over the step ending there, the
+ * rate R_WF turned by, is −α·(τ_k − dt/2): α·dt/2 = 0.01 rad/s off at 100 Hz, 0.02 after a
+ * dropped sample. With AT_RATE_INTERVAL_MEAN each sample is that mean, w_k = α·(τ_k −
+ * dt/2), and so is the rate the filter is given, as is the velocity integrated from such
+ * samples. Tilt and heading corrections are off so that R turns by the gyro alone. */
+START_TEST(test_filter_rate_at_the_instant)
+{
+    const int interval = _i;
+    const double dt = 0.01, alpha = 2.0, g = 9.81;
+    at_fusion_settings fs;
+    at_fusion_settings_default(&fs);
+    fs.tilt_gain = AT_R(0.0);
+    fs.mag_gain = AT_R(0.0);
+    fs.bias_gain = AT_R(0.0);
+    fs.bias_rest_tau_s = AT_R(0.0);
+    fs.gyr_timing = interval ? AT_RATE_INTERVAL_MEAN : AT_RATE_INSTANT;
+    ck_assert_int_eq(at_fusion_check(&fs), AT_OK);
+    static const at_real C0[9] = {0, 0, -1, 0, -1, 0, -1, 0, 0};
+    at_real pos0[3] = {0, 0, (at_real)-0.48};
+    static at_fusion f;
+    at_fusion_init(&f, &fs, C0, pos0);
+    at_arm a;
+    init_arm(&a, AT_METHOD_CHAIN, AT_SEEDER_BUILTIN);
+    const at_real acc[3] = {(at_real)-g, 0, 0};
+    const int k_ramp = 200, k_drop = 260, k_end = 300; /* the initial rest is 1.5 s */
+    double t_prev = 0.0, worst = 0.0;
+    int checked = 0;
+    for (int k = 0; k <= k_end; k++) {
+        if (k == k_drop)
+            continue; /* a dropped sample: the next step spans 2·dt */
+        double t = k * dt, tau = k > k_ramp ? (k - k_ramp) * dt : 0.0;
+        double step = k ? t - t_prev : dt;
+        /* the interval's mean over [t − step, t] of the ramp */
+        double tau0 = tau - step > 0.0 ? tau - step : 0.0;
+        double wmean = alpha * (tau * tau - tau0 * tau0) / (2.0 * step);
+        at_real w[3] = {(at_real)(interval ? wmean : alpha * tau), 0, 0};
+        at_fusion_step(&f, acc, w, NULL, (at_real)step);
+        at_pose pose;
+        memset(&pose, 0, sizeof pose);
+        at_arm_step(&a, &f, (at_real)step, &pose);
+        if (k >= k_ramp + 3) {
+            double want = interval ? -wmean : -alpha * tau;
+            double d = fabs((double)a.omega_prev[2] - want) + fabs((double)a.omega_prev[0]) +
+                       fabs((double)a.omega_prev[1]);
+            worst = d > worst ? d : worst;
+            checked++;
+        }
+        t_prev = t;
+    }
+    ck_assert_int_ge(checked, 90);
+    ck_assert_msg(worst <= TOL(1e-9, 2e-3), "timing %d: rate off by %.3g rad/s", interval, worst);
+    at_arm_free(&a);
+}
+END_TEST
+
 static Suite *arm_suite(void)
 {
     Suite *s = suite_create("arm");
@@ -777,6 +838,7 @@ static Suite *arm_suite(void)
     tcase_add_loop_test(tc, test_step_annealed_corrects, 0, AT_HAVE_NLOPT ? 2 : 1);
     tcase_add_test(tc, test_step_repeatable);
     tcase_add_loop_test(tc, test_filter_tracks, 0, 2 * (int)(sizeof motions / sizeof motions[0]));
+    tcase_add_loop_test(tc, test_filter_rate_at_the_instant, 0, 2);
     tcase_add_test(tc, test_step_joint_limit);
     tcase_add_loop_test(tc, test_straight_elbow_not_a_limit, AT_METHOD_KINEMATIC,
                         AT_METHOD_CHAIN + 1);
