@@ -1,13 +1,22 @@
 #!/bin/sh
-# Functional-task results table: every task x one/two sensors x nominal / each model
-# violation. For each cell armtrack-sim makes a 120-s, 100-Hz recording at the default
-# (MT9-B/MTx-like) sensor errors and its truth, armtrack-dump tracks it with its defaults,
-# told only the nominal body (L1 0.26, L2 0.24, start posture 0,0,0,0, identity mountings),
-# and armtrack-eval scores it (--skip 3: the initial rest). Reported per cell: mean wrist
-# and elbow error (cm), elbow-flexion RMS (deg), forearm-rotation RMS (deg, when the
-# estimate has a pron_deg column; "-" otherwise) and the wrist's last-20-s mean / whole
-# mean ("drift").
+# Functional-task results grid: every task x sensor setup x nominal / each model violation.
+# For each cell armtrack-sim makes a 120-s, 100-Hz recording at the default (MT9-B/MTx-like)
+# sensor errors and its truth, armtrack-dump tracks it with its default method (method 2),
+# told only the nominal body (L1 0.26, L2 0.24, start posture 0,0,0,0,0, identity
+# mountings), and armtrack-eval scores it (--skip 3: the initial rest). Reported per cell:
+# mean wrist and elbow error (cm), elbow-flexion RMS (deg), forearm-rotation RMS (deg, "-"
+# when the estimate has no pron_deg column) and the wrist's last-20-s mean / whole mean
+# ("drift"). The output is the README's Markdown, to be pasted as it is: a nominal table
+# (one row per task and setup), one table per measure with a column per condition, and the
+# count of cells meeting each bar of the project's issue.
 #
+# Sensor setups (SENSORS, default "2 1e"):
+#   2    two sensors (forearm + upper arm, --upper-arm-sensor 2): the forearm rotation is
+#        measured
+#   1e   one sensor, --pron estimate: the forearm rotation estimated (how one sensor is
+#        meant to be used on functional tasks)
+#   1f   one sensor, --pron fixed: the rotation held at the start posture's
+#   1    one sensor with armtrack-dump's defaults and nothing added (the old SENSORS=1)
 # Conditions (CONDITIONS), each a change to the simulated subject only:
 #   nominal    the body the tracker is told
 #   len+2      upper arm and forearm 2 cm longer than the tracker is told (0.28 / 0.26 m)
@@ -19,22 +28,33 @@
 #   magnet     a magnet on the strap (--mag-hard-iron 0.3,-0.2,0.1 Earth fields)
 #   noise3     3 x the white noise of every sensor axis
 #   stroke     the segmented, stroke-like velocity profile (not a model violation: slow
-#              submovements)
+#              submovements; pattern 1 has no profile, so its stroke column repeats nominal)
 # The paper's pattern 1 (forearm: elbow flexion, no forearm rotation) runs last as a
 # reference for what each condition costs without forearm rotation.
-# Seeds: one per task, the same in every condition and sensor count, so that a row's
-# conditions differ only by the condition.
+# Seeds: 101, 102, ... one per task in TASKS order, the same in every condition and setup, so
+# that a row's conditions differ only by the condition (tests/tasks_accuracy.sh uses others).
+#
+# Bars (the issue's "must show"; counted, not enforced: the exit status is about the runs):
+#   task       one sensor, nominal and stroke: wrist and elbow mean <= 3 cm (pattern 1,
+#              one of the paper's patterns: 2 cm; key and pour, the forearm-rotation tasks:
+#              5 cm) and elbow-flexion RMS <= 8°
+#   violation  the eight model violations (len+2 ... noise3): wrist and elbow mean <= 4 cm
+#   two        two sensors, nominal and stroke: wrist <= 1 cm, flexion <= 2°, rotation <= 3°
+#   drift      every cell: the wrist's last 20 s <= 1.5 x its mean
 #
 # usage: bench/tasks.sh [BUILD_DIR [OUT_DIR]]
-#   environment: TASKS, CONDITIONS, SENSORS ("1 2"), DURATION (120), JOBS (2: parallel
-#   runs), DUMP_ARGS (extra armtrack-dump options for every run)
-# Prints a Markdown table; OUT_DIR keeps recordings, estimates, JSON and tasks.csv.
+#   BUILD_DIR  default build-rel, set up as a release build and built if it is not there
+#   OUT_DIR    keep recordings, estimates, JSON and tasks.csv there (default: a temporary
+#              directory, removed at the end)
+#   environment: TASKS, CONDITIONS, SENSORS, DURATION (120), JOBS (2: parallel runs),
+#   DUMP_ARGS (extra armtrack-dump options for every run, after the setup's own)
 # exit status: 0 every cell ran, 1 a step failed, 2 missing tools / bad usage.
 set -u
-# One cell (run by xargs below): tasks.sh --cell W TASK SEED SENSORS CONDITION -> one CSV
-# line on stdout; SIM, DUMP, EVAL, DURATION and DUMP_ARGS come from the environment.
+# One cell (run by xargs below): tasks.sh --cell W TASK SEED SETUP CONDITION -> one CSV line
+# on stdout; SIM, DUMP, EVAL, DURATION and DUMP_ARGS come from the environment, and SIM_ARGS
+# (extra armtrack-sim options, e.g. "--side left") when tests/tasks_accuracy.sh runs a cell.
 if [ "${1:-}" = "--cell" ]; then
-    W=$2 T=$3 SEED=$4 NS=$5 C=$6
+    W=$2 T=$3 SEED=$4 S=$5 C=$6
     case $C in
     nominal) v= ;;
     len+2) v="--upper-arm 0.28 --forearm 0.26" ;;
@@ -46,22 +66,30 @@ if [ "${1:-}" = "--cell" ]; then
     magnet) v="--mag-hard-iron 0.3,-0.2,0.1" ;;
     noise3) v="--noise-scale 3" ;;
     stroke) v="--profile segmented" ;;
-    *) echo "$T,$NS,$C,,,,,,,unknown condition"; exit 0 ;;
+    *) echo "$T,$S,$C,,,,,,,unknown condition"; exit 0 ;;
     esac
-    b=$W/$T-$NS-$C
-    us=; [ "$NS" = 2 ] && us="--upper-arm-sensor 2"
+    case $S in
+    2) NS=2 us="--upper-arm-sensor 2" ;;
+    1e) NS=1 us="--pron estimate" ;;
+    1f) NS=1 us="--pron fixed" ;;
+    1) NS=1 us= ;;
+    *) echo "$T,$S,$C,,,,,,,unknown sensor setup"; exit 0 ;;
+    esac
+    # pattern 1 has no velocity profile: its stroke cell is its nominal recording
+    [ "$C" = stroke ] && [ "$T" = forearm ] && v=
+    b=$W/$T-$S-$C
     # shellcheck disable=SC2086
-    if ! "$SIM" --pattern "$T" --sensors "$NS" --duration "$DURATION" --seed "$SEED" $v \
+    if ! "$SIM" --pattern "$T" --sensors "$NS" --duration "$DURATION" --seed "$SEED" $v ${SIM_ARGS:-} \
         --output "$b.xbus" --truth "$b.truth.csv" 2>"$b.sim.err"; then
-        echo "$T,$NS,$C,,,,,,,sim failed"; exit 0
+        echo "$T,$S,$C,,,,,,,sim failed"; exit 0
     fi
     # shellcheck disable=SC2086
     if ! "$DUMP" --file "$b.xbus" $us $DUMP_ARGS --output "$b.est.csv" 2>"$b.dump.err"; then
-        echo "$T,$NS,$C,,,,,,,dump failed"; exit 0
+        echo "$T,$S,$C,,,,,,,dump failed"; exit 0
     fi
     if ! "$EVAL" --estimate "$b.est.csv" --truth "$b.truth.csv" --skip 3 --json "$b.json" \
         >/dev/null 2>"$b.eval.err"; then
-        echo "$T,$NS,$C,,,,,,,eval failed"; exit 0
+        echo "$T,$S,$C,,,,,,,eval failed"; exit 0
     fi
     jget() { grep "^  \"$1\":" "$b.json" | tr ',{}' '\n\n\n' | sed -n "s/^ *\"$2\": *\(.*\)$/\1/p" | head -n 1; }
     flex=$(grep -o '"elbow_flex_rms_deg": *[0-9.e+-]*' "$b.json" | sed 's/.*: *//')
@@ -73,25 +101,39 @@ if [ "${1:-}" = "--cell" ]; then
           while (d > 180) d -= 360; while (d < -180) d += 360; s += d * d; m++ }
         END { if (m) printf "%.2f", sqrt(s / m); else printf "-" }' "$b.truth.csv" "$b.est.csv")
     reps=$(sed -n 's/.*, \([0-9]*\) repetitions$/\1/p' "$b.sim.err")
-    echo "$T,$NS,$C,$(jget wrist mean_m),$(jget elbow mean_m),$flex,$pron,$(jget wrist drift_ratio),$reps,ok"
+    echo "$T,$S,$C,$(jget wrist mean_m),$(jget elbow mean_m),$flex,$pron,$(jget wrist drift_ratio),$reps,ok"
     exit 0
 fi
 
-BUILD=${1:-build}
+SELF=$0
+SRC=$(cd "$(dirname "$0")/.." && pwd)
+if [ $# -ge 1 ]; then BUILD=$1; else
+    # the one command: a release build of this tree, set up and brought up to date
+    BUILD=$SRC/build-rel
+    if [ ! -f "$BUILD/build.ninja" ]; then
+        meson setup "$BUILD" "$SRC" --buildtype=release >/dev/null ||
+            { echo "tasks.sh: meson setup $BUILD failed" >&2; exit 2; }
+    fi
+    ninja -C "$BUILD" >/dev/null || { echo "tasks.sh: ninja -C $BUILD failed" >&2; exit 2; }
+fi
 OUT=${2:-}
 TASKS=${TASKS:-"drink reach3 hand-mouth comb wipe shelf key pour forearm"}
 CONDITIONS=${CONDITIONS:-"nominal len+2 len-2 mount start shoulder table magnet noise3 stroke"}
-SENSORS=${SENSORS:-"1 2"}
+SENSORS=${SENSORS:-"2 1e"}
 DURATION=${DURATION:-120}
 JOBS=${JOBS:-2}
 DUMP_ARGS=${DUMP_ARGS:-}
 SIM=$BUILD/tools/armtrack-sim
 DUMP=$BUILD/tools/armtrack-dump
 EVAL=$BUILD/tools/armtrack-eval
-SELF=$0
 
 for t in "$SIM" "$DUMP" "$EVAL"; do
     [ -x "$t" ] || { echo "tasks.sh: $t not found (ninja -C $BUILD)" >&2; exit 2; }
+done
+for s in $SENSORS; do
+    case $s in 1 | 1e | 1f | 2) ;; *)
+        echo "tasks.sh: SENSORS: '$s' is not a setup (1e, 1f, 1 or 2)" >&2; exit 2 ;;
+    esac
 done
 if [ -n "$OUT" ]; then mkdir -p "$OUT" || exit 2; W=$OUT; else
     W=$(mktemp -d "${TMPDIR:-/tmp}/armtrack-tasks.XXXXXX") || exit 2
@@ -104,48 +146,105 @@ LIST=$W/cells.txt
 ti=0
 for T in $TASKS; do
     ti=$((ti + 1))
-    for NS in $SENSORS; do
+    for S in $SENSORS; do
         for C in $CONDITIONS; do
-            echo "$W $T $((100 + ti)) $NS $C" >>"$LIST"
+            echo "$W $T $((100 + ti)) $S $C" >>"$LIST"
         done
     done
 done
+t0=$(date +%s)
 echo "task,sensors,condition,wrist_mean_m,elbow_mean_m,elbow_flex_rms_deg,pron_rms_deg,wrist_drift,repetitions,status" >"$CSV"
 # shellcheck disable=SC2016
 xargs -P "$JOBS" -L 1 sh -c 'sh "$0" --cell "$@"' "$SELF" <"$LIST" >"$W/cells.csv"
-# the table in the order of the lists, whatever order the parallel runs ended in
-while read -r _ T _ NS C; do
-    grep "^$T,$NS,$C," "$W/cells.csv" | head -n 1 >>"$CSV"
+# the grid in the order of the lists, whatever order the parallel runs ended in
+while read -r _ T _ S C; do
+    grep "^$T,$S,$C," "$W/cells.csv" | head -n 1 >>"$CSV"
 done <"$LIST"
+secs=$(($(date +%s) - t0))
 
-echo "Functional tasks, ${DURATION}-s simulated trials at 100 Hz, default sensor errors (bench/tasks.sh)"
-echo "wrist / elbow: mean error (cm); flex: elbow-flexion RMS (deg); pron: forearm-rotation RMS (deg,"
-echo "\"-\": the estimate has no pron_deg); drift: wrist last-20-s mean / whole mean; reps: repetitions"
+# what was measured: the commit, the build, the time the grid took
+commit=$(git -C "$SRC" rev-parse --short HEAD 2>/dev/null || echo unknown)
+[ -n "$(git -C "$SRC" status --porcelain --untracked-files=no 2>/dev/null)" ] && commit="$commit (with uncommitted changes)"
+opt() { grep -o "\"name\": \"$1\", \"value\": \"[a-z]*\"" "$BUILD/meson-info/intro-buildoptions.json" 2>/dev/null |
+    sed 's/.*"value": "//; s/"$//'; }
+ncells=$(($(wc -l <"$CSV") - 1))
+echo "Measured at commit $commit, $(opt buildtype) build ($(opt scalar)), $ncells cells of" \
+    "${DURATION} s at 100 Hz in ${secs} s with JOBS=$JOBS${DUMP_ARGS:+, DUMP_ARGS=\"$DUMP_ARGS\"}."
 echo
-echo "| task | sensors | condition | wrist cm | elbow cm | flex deg | pron deg | drift | reps |"
-echo "|---|---|---|---|---|---|---|---|---|"
-awk -F, 'NR == 1 { next }
-$10 != "ok" { printf "| %s | %s | %s | %s | | | | | |\n", $1, $2, $3, $10; bad++; next }
-{ printf "| %s | %s | %s | %.2f | %.2f | %.1f | %s | %.2f | %s |\n", $1, $2, $3, $4 * 100, $5 * 100, $6, $7, $8, $9 }
-END { exit bad ? 1 : 0 }' "$CSV"
-rc=$?
-# the same as matrices: rows task x sensors, one column per condition
+
+# every table below is written by awk from tasks.csv; LABEL maps a setup to its name
+AWK_LIB='function label(s) { return s == "2" ? "2" : s == "1e" ? "1, estimate" : s == "1f" ? "1, fixed" : "1" }
+function num(x, mul, dec) { return x == "-" || x == "" ? "-" : sprintf("%.*f", dec, x * mul) }'
+
+echo "Nominal condition (wrist / elbow: mean error; flex: elbow-flexion RMS; pron: forearm-rotation"
+echo "RMS; drift: the wrist's last-20-s mean / whole mean; reps: repetitions of the task):"
+echo
+echo "| task | sensors | wrist cm | elbow cm | flex ° | pron ° | drift | reps |"
+echo "|---|---|---|---|---|---|---|---|"
+awk -F, "$AWK_LIB"'
+NR == 1 || $3 != "nominal" { next }
+$10 != "ok" { printf "| %s | %s | %s | | | | | |\n", $1, label($2), $10; next }
+{ printf "| %s | %s | %s | %s | %s | %s | %s | %s |\n", $1, label($2), num($4, 100, 2), num($5, 100, 2),
+    num($6, 1, 1), num($7, 1, 1), num($8, 1, 2), $9 == "" ? "-" : $9 }' "$CSV"
+
+# the same measures as matrices: rows task x setup, one column per condition
 pivot() { # FIELD SCALE DECIMALS TITLE
     echo
     echo "$4 by condition:"
     echo
-    awk -F, -v f="$1" -v mul="$2" -v dec="$3" -v conds="$CONDITIONS" '
+    awk -F, -v f="$1" -v mul="$2" -v dec="$3" -v conds="$CONDITIONS" "$AWK_LIB"'
     BEGIN { nc = split(conds, c, " "); printf "| task | sensors |"; for (i = 1; i <= nc; i++) printf " %s |", c[i]
         printf "\n|---|---|"; for (i = 1; i <= nc; i++) printf "---|"; printf "\n" }
     NR == 1 { next }
     { k = $1 "|" $2; if (!(k in seen)) { seen[k] = 1; order[++n] = k }
-      v[k, $3] = $10 == "ok" ? sprintf("%.*f", dec, $f * mul) : "fail" }
-    END { for (r = 1; r <= n; r++) { split(order[r], kk, "|"); printf "| %s | %s |", kk[1], kk[2]
+      v[k, $3] = $10 == "ok" ? num($f, mul, dec) : "fail" }
+    END { for (r = 1; r <= n; r++) { split(order[r], kk, "|"); printf "| %s | %s |", kk[1], label(kk[2])
         for (i = 1; i <= nc; i++) printf " %s |", ((order[r], c[i]) in v) ? v[order[r], c[i]] : ""
         printf "\n" } }' "$CSV"
 }
-pivot 4 100 1 "Wrist mean error (cm)"
-pivot 5 100 1 "Elbow mean error (cm)"
-pivot 6 1 0 "Elbow-flexion RMS (deg)"
+pivot 4 100 1 "Mean wrist error (cm)"
+pivot 5 100 1 "Mean elbow error (cm)"
+pivot 6 1 1 "Elbow-flexion RMS (deg)"
+pivot 7 1 1 "Forearm-rotation RMS (deg)"
+pivot 8 1 2 "Drift: the wrist's last 20 s / its mean"
+
+# the bars, counted per setup; a bar that does not apply to a setup is "-"
+echo
+echo "Cells meeting each bar (met / cells; the cells that miss the two-sensor bar are named"
+echo "below the table):"
+echo
+awk -F, -v sens="$SENSORS" "$AWK_LIB"'
+function tbar(t) { return t == "forearm" ? 2 : (t == "key" || t == "pour") ? 5 : 3 }
+function viol(c) { return c != "nominal" && c != "stroke" }
+function count(b, s, ok) { n[b, s]++; if (ok) m[b, s]++ }
+NR == 1 || $10 != "ok" { if (NR > 1) bad++; next }
+{ w = $4 * 100; e = $5 * 100; s = $2
+  if (s != "2" && !viol($3)) { count("task", s, w <= tbar($1) && e <= tbar($1)); count("flex", s, $6 <= 8) }
+  if (viol($3)) count("viol", s, w <= 4 && e <= 4)
+  if (s == "2" && !viol($3)) {
+      ok = w <= 1 && $6 <= 2 && $7 != "-" && $7 <= 3; count("two", s, ok)
+      if (!ok) miss = miss (miss == "" ? "" : "; ") sprintf("%s %s (%.2f cm, %.1f°, %s°)", $1, $3, w, $6, $7) }
+  if (s == "2" && viol($3) && !(w <= 4 && e <= 4)) vmiss = vmiss (vmiss == "" ? "" : "; ") sprintf("%s %s %.1f cm", $1, $3, w > e ? w : e)
+  count("drift", s, $8 <= 1.5)
+  if ($8 > 1.5) dmiss = dmiss (dmiss == "" ? "" : "; ") sprintf("%s (%s) %s %.2f", $1, label(s), $3, $8) }
+END { ns = split(sens, st, " ")
+  name["task"] = "task: wrist and elbow mean ≤ 3 cm (pattern 1: 2 cm; key, pour: 5 cm), nominal and stroke"
+  name["flex"] = "task: elbow-flexion RMS ≤ 8°, nominal and stroke"
+  name["viol"] = "violation: wrist and elbow mean ≤ 4 cm, the eight model violations"
+  name["two"] = "two sensors: wrist ≤ 1 cm, flexion ≤ 2°, rotation ≤ 3° RMS, nominal and stroke"
+  name["drift"] = "drift: the wrist\047s last 20 s ≤ 1.5 × its mean, every cell"
+  printf "| bar |"; for (i = 1; i <= ns; i++) printf " %s |", st[i] == "2" ? "2 sensors" : st[i] == "1" ? "1 sensor" : "1 sensor, " substr(label(st[i]), 4)
+  printf "\n|---|"; for (i = 1; i <= ns; i++) printf "---|"; printf "\n"
+  split("task flex viol two drift", bl, " ")
+  for (j = 1; j <= 5; j++) { printf "| %s |", name[bl[j]]
+      for (i = 1; i <= ns; i++) printf " %s |", ((bl[j], st[i]) in n) ? (m[bl[j], st[i]] + 0) "/" n[bl[j], st[i]] : "-"
+      printf "\n" }
+  printf "\n"
+  if (miss != "") printf "Two sensors, nominal or stroke, missing the two-sensor bar (wrist, flexion, rotation): %s.\n\n", miss
+  if (vmiss != "") printf "Two sensors, model violations over 4 cm (the larger of wrist and elbow): %s.\n\n", vmiss
+  if (dmiss != "") printf "Drift ratio over 1.5: %s.\n", dmiss
+  if (bad) printf "\n%d cells did not run (see the tables)\n", bad
+  exit bad ? 1 : 0 }' "$CSV"
+rc=$?
 [ -n "$OUT" ] && echo && echo "details: $OUT (tasks.csv)"
 exit $rc

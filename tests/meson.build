@@ -127,6 +127,15 @@ if get_option('two_sensor') and tool_exes.has_key('armtrack-dump') and tool_exes
     tool_exes['armtrack-dump'], tool_exes['armtrack-eval']], suite: 'accuracy', timeout: 300)
 endif
 
+# Functional tasks on a reduced grid of bench/tasks.sh: two sensors at the issue's bars
+# (wrist 1 cm, flexion 2°, rotation 3°), under segment and mounting errors, one sensor with
+# --pron estimate at its measured level; fails when the fusion or the mirror is broken.
+if get_option('two_sensor') and tool_exes.has_key('armtrack-dump') and tool_exes.has_key('armtrack-sim') and tool_exes.has_key('armtrack-eval')
+  test('tasks_accuracy', find_program('sh'), args: [files('tasks_accuracy.sh'),
+    files('../bench/tasks.sh'), tool_exes['armtrack-sim'], tool_exes['armtrack-dump'],
+    tool_exes['armtrack-eval']], suite: 'accuracy', timeout: 300)
+endif
+
 # Method 2's correction against the elbow filter alone (fails when the seeding is removed).
 if tool_exes.has_key('armtrack-dump') and tool_exes.has_key('armtrack-sim') and tool_exes.has_key('armtrack-eval')
   test('correction_cli', find_program('sh'), args: [files('correction_cli.sh'), tool_exes['armtrack-sim'],
