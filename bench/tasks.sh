@@ -41,6 +41,7 @@
 #   violation  the eight model violations (len+2 ... noise3): wrist and elbow mean <= 4 cm
 #   two        two sensors, nominal and stroke: wrist <= 1 cm, flexion <= 2°, rotation <= 3°
 #   drift      every cell: the wrist's last 20 s <= 1.5 x its mean
+# (pattern 1's stroke cell, its nominal recording again, is left out of the counts)
 #
 # usage: bench/tasks.sh [BUILD_DIR [OUT_DIR]]
 #   BUILD_DIR  default build-rel, set up as a release build and built if it is not there
@@ -218,6 +219,7 @@ function tbar(t) { return t == "forearm" ? 2 : (t == "key" || t == "pour") ? 5 :
 function viol(c) { return c != "nominal" && c != "stroke" }
 function count(b, s, ok) { n[b, s]++; if (ok) m[b, s]++ }
 NR == 1 || $10 != "ok" { if (NR > 1) bad++; next }
+$1 == "forearm" && $3 == "stroke" { next } # the nominal recording again: counted once
 { w = $4 * 100; e = $5 * 100; s = $2
   if (s != "2" && !viol($3)) { count("task", s, w <= tbar($1) && e <= tbar($1)); count("flex", s, $6 <= 8) }
   if (viol($3)) count("viol", s, w <= 4 && e <= 4)
