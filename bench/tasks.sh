@@ -48,7 +48,9 @@
 #   OUT_DIR    keep recordings, estimates, JSON and tasks.csv there (default: a temporary
 #              directory, removed at the end)
 #   environment: TASKS, CONDITIONS, SENSORS, DURATION (120), JOBS (2: parallel runs),
-#   DUMP_ARGS (extra armtrack-dump options for every run, after the setup's own)
+#   DUMP_ARGS (extra armtrack-dump options for every run, after the setup's own),
+#   UPDATE_README=1 (paste the report into README.md between its two
+#   "<!-- bench/tasks.sh output" lines, when every cell ran)
 # exit status: 0 every cell ran, 1 a step failed, 2 missing tools / bad usage.
 set -u
 # One cell (run by xargs below): tasks.sh --cell W TASK SEED SETUP CONDITION -> one CSV line
@@ -169,6 +171,7 @@ commit=$(git -C "$SRC" rev-parse --short HEAD 2>/dev/null || echo unknown)
 opt() { grep -o "\"name\": \"$1\", \"value\": \"[a-z]*\"" "$BUILD/meson-info/intro-buildoptions.json" 2>/dev/null |
     sed 's/.*"value": "//; s/"$//'; }
 ncells=$(($(wc -l <"$CSV") - 1))
+exec 3>&1 >"$W/report.md" # the report is kept, to be printed and, with UPDATE_README=1, pasted
 echo "Measured at commit $commit, $(opt buildtype) build ($(opt scalar)), $ncells cells of" \
     "${DURATION} s at 100 Hz in ${secs} s with JOBS=$JOBS${DUMP_ARGS:+, DUMP_ARGS=\"$DUMP_ARGS\"}."
 echo
@@ -248,5 +251,21 @@ END { ns = split(sens, st, " ")
   if (bad) printf "\n%d cells did not run (see the tables)\n", bad
   exit bad ? 1 : 0 }' "$CSV"
 rc=$?
+exec 1>&3 3>&-
+cat "$W/report.md"
+# UPDATE_README=1: the report replaces the lines between the README's two marker comments
+if [ "${UPDATE_README:-0}" = 1 ]; then
+    R=$SRC/README.md
+    if [ $rc -ne 0 ]; then
+        echo "tasks.sh: a cell failed; $R left as it was" >&2
+    elif [ "$(grep -c '^<!-- bench/tasks.sh output: \(begin\|end\)' "$R")" -ne 2 ]; then
+        echo "tasks.sh: $R lacks the two '<!-- bench/tasks.sh output: begin/end' lines" >&2; rc=1
+    else
+        awk -v rep="$W/report.md" '/^<!-- bench\/tasks.sh output: end/ { skip = 0 }
+            !skip { print }
+            /^<!-- bench\/tasks.sh output: begin/ { while ((getline l < rep) > 0) print l; skip = 1 }' \
+            "$R" >"$W/README.md" && cat "$W/README.md" >"$R" && echo "tasks.sh: $R updated" >&2
+    fi
+fi
 [ -n "$OUT" ] && echo && echo "details: $OUT (tasks.csv)"
 exit $rc
