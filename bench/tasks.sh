@@ -167,7 +167,9 @@ secs=$(($(date +%s) - t0))
 
 # what was measured: the commit, the build, the time the grid took
 commit=$(git -C "$SRC" rev-parse --short HEAD 2>/dev/null || echo unknown)
-[ -n "$(git -C "$SRC" status --porcelain --untracked-files=no 2>/dev/null)" ] && commit="$commit (with uncommitted changes)"
+# (a changed Markdown file, this README being updated, changes no figure)
+[ -n "$(git -C "$SRC" status --porcelain --untracked-files=no -- . ':(exclude)*.md' 2>/dev/null)" ] &&
+    commit="$commit (with uncommitted changes)"
 opt() { grep -o "\"name\": \"$1\", \"value\": \"[a-z]*\"" "$BUILD/meson-info/intro-buildoptions.json" 2>/dev/null |
     sed 's/.*"value": "//; s/"$//'; }
 ncells=$(($(wc -l <"$CSV") - 1))
