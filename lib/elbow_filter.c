@@ -64,6 +64,24 @@
 #define EKF_S_PRON_RATE AT_R(1e-4)
 /* At a rest the velocity is zero to about 1 mm/s. */
 #define EKF_REST_VEL_M_S AT_R(0.001)
+/* The relaxed elbow: at a rest with the hand no higher than the elbow (x_F·z ≤ 0: the hand
+ * can lie on a surface, the forearm's weight borne there), a relaxed shoulder lets the
+ * upper arm hang, so the elbow settles at the lowest point of the circle it can take for
+ * the forearm's orientation (the upper arm's least potential energy; the shoulder's
+ * gravity torque is then least). That point is the forearm rotation p_low with
+ * e(p_low)·z smallest: e = L1·(cos θ·x_F + sin θ·z_h), z_h = −sin p·y_F + cos p·z_F, so
+ * p_low = atan2(y_F·z, −z_F·z) for any θ with sin θ > 0. One sensor cannot see p at a
+ * rest (nothing moves), so the filter keeps whatever the motion before left it; this
+ * relaxes p towards p_low with time constant EKF_RELAX_S (assumed: about the time a
+ * relaxing arm takes to settle), as a measurement whose gain is dt/τ, so that θ, which
+ * the filter's covariance couples to p, moves with it. Not applied with the forearm
+ * within 30° of vertical (|(y_F·z, z_F·z)| < 1/2: the circle is then nearly level and
+ * p_low ill-defined) nor with the elbow within 17° of straight (sin θ < 0.3: the elbow
+ * barely moves with p). A hand held up (at the mouth, the hair) is not relaxed, and the
+ * gate x_F·z ≤ 0 leaves it alone. */
+#define EKF_RELAX_S AT_R(1.0)
+#define EKF_RELAX_MIN_LEVER AT_R(0.5)
+#define EKF_RELAX_MIN_SIN AT_R(0.3)
 
 at_real at_elbow_limit_clamp(at_real th, int *hit)
 {
@@ -235,6 +253,26 @@ static at_real wrist_sigma(const at_arm *a, const at_real x[NX], const at_real w
     return sg < cap ? sg : cap;
 }
 
+/* The relaxed elbow at a rest (see EKF_RELAX_S). */
+static void relax_elbow(const arm_in *in, at_real x[NX], at_real P[NX * NX], at_real dt)
+{
+    at_real yz = in->R_wf[7], zz = in->R_wf[8]; /* y_F·z, z_F·z */
+    if (in->x[2] > AT_R(0.0) || yz * yz + zz * zz < EKF_RELAX_MIN_LEVER * EKF_RELAX_MIN_LEVER ||
+        at_sin(x[0]) < EKF_RELAX_MIN_SIN || !(EKF_RELAX_S > dt))
+        return;
+    static const int hi[1] = {8};
+    static const at_real hv[1] = {AT_R(1.0)};
+    at_real d = at_atan2(yz, -zz) - x[8];
+    if (d > AT_PI)
+        d -= AT_R(2.0) * AT_PI;
+    else if (d < -AT_PI)
+        d += AT_R(2.0) * AT_PI;
+    if (!(at_fabs(d) <= AT_PI))
+        return; /* p more than a turn out (or not a number): no nearest p_low */
+    /* gain K = P/(P + r) = dt/τ */
+    ekf_scalar(x, P, hi, hv, 1, d, P[8 * NX + 8] * (EKF_RELAX_S / dt - AT_R(1.0)));
+}
+
 void at_elbow_filter_step(at_arm *a, const arm_in *in, int resting, at_real dt, arm_out *out)
 {
     const at_arm_settings *s = &a->set;
@@ -385,6 +423,8 @@ void at_elbow_filter_step(at_arm *a, const arm_in *in, int resting, at_real dt, 
                 a->still_s = AT_R(0.0);
         }
     }
+    if (resting && pron)
+        relax_elbow(in, x, P, dt);
     if (resting) {
         for (int k = 0; k < 3; k++) {
             int hi[1] = {2 + k};

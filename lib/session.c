@@ -439,6 +439,13 @@ at_status at_session_feed(at_session *s, const at_session_input *in, int *rep_do
             dt = (double)c->period_s;
         v = dist3(p, s->pos) / (at_real)dt;
     }
+    /* A row the tracker flags at rest (AT_FLAG_AT_REST: the sensor measured still) is a
+     * hand that does not move, whatever its estimated position does: its speed is 0, so
+     * that an estimator settling its posture during a rest (the one-sensor filter relaxes
+     * the elbow there) is no motion. The positions, and the measures taken on them, are
+     * left as estimated. */
+    if (in->flags & AT_FLAG_AT_REST)
+        v = 0;
     int first = !s->have_pos;
     memcpy(s->pos, p, sizeof s->pos);
     s->t_prev_pos = in->t_s;

@@ -49,7 +49,9 @@ case_() {
         fails=$((fails + 1))
     fi
 }
-case_ drink "--pattern drink --duration 60 --seed 701" 8.2 0.5 0.2   # 7.71 vs 8.63 -> no LM 8.07
+# drink: 7.71 vs 8.63 -> no LM 8.07 before the elbow filter relaxed the elbow at rests;
+# 6.35 vs 6.80 -> no LM 6.97 with it
+case_ drink "--pattern drink --duration 60 --seed 701" 8.2 0.3 0.2
 case_ comb "--pattern comb --duration 60 --seed 704" 12.5 1.5 0.5    # 11.78 vs 14.18 -> no LM 12.71
 echo "correction_cli: $checks checks passed, $fails failed"
 [ "$fails" -eq 0 ]

@@ -133,6 +133,12 @@ if tool_exes.has_key('armtrack-dump') and tool_exes.has_key('armtrack-sim') and 
     tool_exes['armtrack-dump'], tool_exes['armtrack-eval']], suite: 'accuracy', timeout: 300)
 endif
 
+# The one-sensor elbow filter on tasks that rest the hand on a table (absolute bounds).
+if tool_exes.has_key('armtrack-dump') and tool_exes.has_key('armtrack-sim') and tool_exes.has_key('armtrack-eval')
+  test('onesensor_rest', find_program('sh'), args: [files('onesensor_rest.sh'), tool_exes['armtrack-sim'],
+    tool_exes['armtrack-dump'], tool_exes['armtrack-eval']], suite: 'accuracy', timeout: 300)
+endif
+
 # The one-sensor per-row σ against the real error on short simulated trials.
 if tool_exes.has_key('armtrack-dump') and tool_exes.has_key('armtrack-sim')
   test('sigma_cli', find_program('sh'), args: [files('sigma_cli.sh'), tool_exes['armtrack-sim'],

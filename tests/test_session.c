@@ -134,6 +134,9 @@ END_TEST
 
 static at_session g_s;
 static at_session_rep g_reps[64];
+/* rows with g_rest_from[k] <= t < g_rest_to[k] are flagged AT_FLAG_AT_REST */
+static double g_rest_from[8], g_rest_to[8];
+static unsigned g_n_rest;
 
 typedef struct plan {
     double t;       /* start of the move */
@@ -170,6 +173,9 @@ static unsigned run_plan(const plan *p, unsigned np, double total_s, const doubl
         in.angle_rad[AT_JOINT_ELBOW_FLEX] = (at_real)((10.0 + 90.0 * t / total_s) * PI / 180.0);
         in.angle_rad[AT_JOINT_PRON] = (at_real)NAN;
         in.flags = i < not_init_rows ? AT_FLAG_NOT_INIT : 0u;
+        for (unsigned k = 0; k < g_n_rest; k++)
+            if (t >= g_rest_from[k] && t < g_rest_to[k])
+                in.flags |= AT_FLAG_AT_REST;
         int done = 0;
         ck_assert_int_eq(at_session_feed(&g_s, &in, &done), AT_OK);
         if (done) {
@@ -326,6 +332,43 @@ START_TEST(a_short_hold_is_no_rest_posture)
 }
 END_TEST
 
+/* Three reaches of 0.3 m as in three_reaches_with_holds, but 0.4 s into each rest at home
+ * the estimated hand slides 0.1 m sideways in 1 s (peak 0.1875 m/s, above the on speed:
+ * how the one-sensor filter settles the elbow at a rest) while the tracker flags every
+ * row of the rest from 0.2 s after the arrival at rest (the sensor is still). A flagged
+ * row's hand does not move: three repetitions, each ending at the return (as there), none
+ * a relocation. Counted as motion, the slide would end each rest 0.4 s after the arrival,
+ * shorter than home_rest_s, and the reaches would not close there. */
+START_TEST(a_flagged_rest_is_no_motion)
+{
+    const double home[3] = {0.2, -0.1, -0.3};
+    plan p[9];
+    double at[3] = {0.2, -0.1, -0.3};
+    for (int r = 0; r < 3; r++) {
+        double t0 = 2.0 + r * 6.0;
+        p[3 * r] = (plan){t0, 1.0, {0.5, at[1], -0.3}};
+        p[3 * r + 1] = (plan){t0 + 2.5, 1.0, {0.2, at[1], -0.3}};
+        at[1] += 0.1;
+        p[3 * r + 2] = (plan){t0 + 3.9, 1.0, {0.2, at[1], -0.3}};
+        g_rest_from[r] = t0 + 3.7;
+        g_rest_to[r] = t0 + 6.0;
+    }
+    g_n_rest = 3;
+    at_session_summary sum;
+    unsigned n = run_plan(p, 9, 21.0, home, 0, &sum);
+    g_n_rest = 0;
+    ck_assert_uint_eq(n, 3);
+    ck_assert_uint_eq(sum.repetitions, 3);
+    ck_assert_uint_eq(sum.relocations, 0);
+    for (unsigned r = 0; r < 3; r++) {
+        double t0 = 2.0 + r * 6.0;
+        ck_assert_double_eq_tol(g_reps[r].t_start_s, t0 + 0.07 + 0.04, 0.06);
+        ck_assert_double_eq_tol(g_reps[r].t_end_s, t0 + 3.5 - 0.07 + 0.04, 0.06);
+        ck_assert_double_eq_tol((double)g_reps[r].reach_m, 0.3, 0.003);
+    }
+}
+END_TEST
+
 /* A recording that ends 0.4 s after the hand came back home (less than home_rest_s, 0.8
  * s): the feed alone leaves the last reach open; at_session_finish() closes it, at the
  * return's end (its 0.04 m/s crossing 0.07 s before the arrival at 10.5 s, plus the
@@ -475,6 +518,7 @@ static Suite *session_suite(void)
     tcase_add_test(tc, fidgets_and_long_holds);
     tcase_add_test(tc, the_end_of_the_recording_is_a_rest);
     tcase_add_test(tc, a_short_hold_is_no_rest_posture);
+    tcase_add_test(tc, a_flagged_rest_is_no_motion);
     tcase_add_test(tc, bad_input_is_rejected_and_counted);
     suite_add_tcase(s, tc);
     return s;
