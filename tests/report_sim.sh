@@ -13,8 +13,10 @@
 #     of the truth's. Known misses, the one-sensor estimator's (its elbow at full
 #     extension), held at 12° so that they still guard the rest: reach seeds 4 and 5
 #     (11.0° and 10.6°). Sessions outside the test because the estimate fails the
-#     bounds (README "armtrack-report"): one-sensor drink (elbow range 10-21° off on
-#     seeds 1-6), one-sensor shelf seeds 2-5;
+#     bounds (README "armtrack-report", method 2, double build): one-sensor drink seeds
+#     1-6 (1-9 truth repetitions unmatched each; elbow range 5.8-21° off, 47° on seed 3),
+#     one-sensor shelf seeds 2-5 (2 repetitions unmatched on 2-4, the LDLJ or reach
+#     median on 3-5, the elbow range 23° off on 3);
 #   - the measures on matched repetitions (bounds in README "armtrack-report"):
 #       two sensors, every repetition: peak speed and path within 10 %, reach within 2 cm,
 #         SPARC within 0.3, LDLJ within 1.5, movement units within 1;
