@@ -26,6 +26,7 @@ case_() {
         return
     fi
     m=
+    # shellcheck disable=SC2086
     "$DUMP" --file "$b.xbus" --pron estimate --method chain ${DUMP_ARGS:-} >"$b.csv" 2>"$b.err" &&
         "$EVAL" --estimate "$b.csv" --truth "$b.truth.csv" --skip 3 --format json >"$b.json" \
             2>"$b.eerr" && m=$(jget "$b.json" wrist mean_m)
