@@ -35,6 +35,7 @@ typedef struct at_arm {
     at_real moving_s;     /* time the elbow has been moving (hysteresis of the pin) */
     at_real nis_lp;       /* low-passed normalised innovation of the kinematic velocity */
     at_real twist_rad;    /* ∫ −ω_F·x_F dt: the forearm's turn about its axis since the start */
+    at_real sig_extra;    /* σ only: posture variance the pseudo-measurements took from P */
     at_real P[AT_ARM_NX * AT_ARM_NX];
     /* Method 2's correction (correction.c): the window of snapshots, oldest first, and the
      * running integrals of the gravity-free acceleration (velocity u, position D) since an

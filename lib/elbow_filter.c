@@ -141,6 +141,7 @@ void at_elbow_filter_reset(at_arm *a, at_real theta)
     a->moving_s = AT_R(0.0);
     a->nis_lp = AT_R(1.0);
     a->twist_rad = AT_R(0.0);
+    a->sig_extra = AT_R(0.0);
     at_v3_set(a->pin_m, AT_R(0.0), AT_R(0.0), AT_R(0.0));
     for (int i = 0; i < NX * NX; i++)
         a->P[i] = AT_R(0.0);
@@ -219,7 +220,11 @@ static void ekf_elbow(const arm_in *in, const at_real zh[3], at_real L1, at_real
  * variances:
  *   posture   L1²·(P_θθ + sin²θ·P_pp) (|∂e/∂θ| = L1, |∂e/∂p| = L1·sin θ, orthogonal),
  *             times the normalised innovation's excess κ = max(1, NIS) where the model
- *             does not fit the data (covariance matching; a low-passed χ² mean);
+ *             does not fit the data (covariance matching; a low-passed χ² mean); with
+ *             --pron estimate plus what the pseudo-measurements at a rest took from it
+ *             (see sig_extra_step): the elbow pin and the relaxed elbow shrink P as if
+ *             they measured the posture, yet the pin only holds the elbow where the filter
+ *             had it and the relaxation pulls p to a prior whose spread is SIG_HANG_RAD;
  *   rotation  the forearm's turn about its own long axis since the start (∫ −ω_F·x_F dt)
  *             less what the filter gave the forearm's rotation (p − p_start; none with
  *             --pron fixed): one sensor cannot tell that turn from a humeral rotation,
@@ -236,6 +241,16 @@ static void ekf_elbow(const arm_in *in, const at_real zh[3], at_real L1, at_real
 #define SIG_TILT_RAD (AT_R(0.85) * AT_DEG)
 #define SIG_HEADING_RAD (AT_R(1.44) * AT_DEG)
 #define SIG_LEN_M AT_R(0.01)
+/* The relaxed elbow's spread about the lowest point of its circle (the hanging-arm prior
+ * of relax_elbow, an angle of p): assumed 15°, a relaxed seated arm whose hand rests on a
+ * lap or table does not hang plumb, the upper arm lies some 0-30° from vertical. */
+#define SIG_HANG_RAD (AT_R(15.0) * AT_DEG)
+
+/* The posture variance θ, p of P weighted as in wrist_sigma (s2 = sin²θ). */
+static at_real post_var(const at_real P[NX * NX], at_real s2)
+{
+    return P[0] + s2 * P[8 * NX + 8];
+}
 
 static at_real wrist_sigma(const at_arm *a, const at_real x[NX], const at_real w[3])
 {
@@ -247,7 +262,7 @@ static at_real wrist_sigma(const at_arm *a, const at_real x[NX], const at_real w
     at_real d = at_fabs(a->twist_rad - (x[8] - s->start_pose_rad[4]));
     d = d < AT_PI ? d : AT_PI;
     at_real ch = AT_R(2.0) * at_sin(AT_R(0.5) * d);
-    at_real v = L1 * L1 * (kappa * (a->P[0] + sn * sn * a->P[8 * NX + 8]) + ch * ch);
+    at_real v = L1 * L1 * (kappa * (post_var(a->P, sn * sn) + a->sig_extra) + ch * ch);
     at_real t2 = SIG_TILT_RAD * SIG_TILT_RAD, h2 = SIG_HEADING_RAD * SIG_HEADING_RAD;
     /* E|δ × w|² for δ = (δx, δy, δz), σ = (tilt, tilt, heading) */
     v += t2 * (w[0] * w[0] + w[1] * w[1] + AT_R(2.0) * w[2] * w[2]) +
@@ -257,13 +272,13 @@ static at_real wrist_sigma(const at_arm *a, const at_real x[NX], const at_real w
     return sg < cap ? sg : cap;
 }
 
-/* The relaxed elbow at a rest (see EKF_RELAX_S). */
-static void relax_elbow(const arm_in *in, at_real x[NX], at_real P[NX * NX], at_real dt)
+/* The relaxed elbow at a rest (see EKF_RELAX_S); 1 if it was applied. */
+static int relax_elbow(const arm_in *in, at_real x[NX], at_real P[NX * NX], at_real dt)
 {
     at_real yz = in->R_wf[7], zz = in->R_wf[8]; /* y_F·z, z_F·z */
     if (in->x[2] > AT_R(0.0) || yz * yz + zz * zz < EKF_RELAX_MIN_LEVER * EKF_RELAX_MIN_LEVER ||
         at_sin(x[0]) < EKF_RELAX_MIN_SIN || !(EKF_RELAX_S > dt))
-        return;
+        return 0;
     static const int hi[1] = {8};
     static const at_real hv[1] = {AT_R(1.0)};
     at_real d = at_atan2(yz, -zz) - x[8];
@@ -272,9 +287,37 @@ static void relax_elbow(const arm_in *in, at_real x[NX], at_real P[NX * NX], at_
     else if (d < -AT_PI)
         d += AT_R(2.0) * AT_PI;
     if (!(at_fabs(d) <= AT_PI))
-        return; /* p more than a turn out (or not a number): no nearest p_low */
+        return 0; /* p more than a turn out (or not a number): no nearest p_low */
     /* gain K = P/(P + r) = dt/τ */
     ekf_scalar(x, P, hi, hv, 1, d, P[8 * NX + 8] * (EKF_RELAX_S / dt - AT_R(1.0)));
+    return 1;
+}
+
+/* The σ-only posture variance (at_arm::sig_extra, in the units of post_var), which never
+ * touches the estimate. v0..v3 are post_var before the measurements, before the elbow pin,
+ * after the pin and the relaxed elbow, and at the end. The measurements (the kinematic
+ * velocity and the rate priors, v0 → v1; the rest's zero velocity, v2 → v3) shrink it in
+ * the proportion they shrink P. What the pin took (v1 → v2) is given back: holding the
+ * elbow where the filter had it keeps the error it had, it does not measure it. The
+ * relaxed elbow pulls p to p_low by dt/τ per sample, so the error's spread moves by as
+ * much towards the prior's, SIG_HANG_RAD on p (its elbow lever sin θ): σ_new =
+ * (1 − k)·σ + k·σ_h (the two errors added in full: the relaxed arm's offset from p_low
+ * lasts the whole rest, it does not average out). */
+static void sig_extra_step(at_arm *a, const at_real v[4], int relaxed, at_real s2, at_real dt)
+{
+    at_real e = a->sig_extra;
+    if (v[1] < v[0])
+        e *= v[1] / v[0];
+    if (v[2] < v[1])
+        e += v[1] - v[2];
+    if (relaxed) {
+        at_real k = dt / EKF_RELAX_S;
+        at_real sg = (AT_R(1.0) - k) * at_sqrt(v[2] + e) + k * SIG_HANG_RAD * at_sqrt(s2);
+        e = sg * sg > v[2] ? sg * sg - v[2] : AT_R(0.0);
+    }
+    if (v[3] < v[2])
+        e *= v[3] / v[2];
+    a->sig_extra = e;
 }
 
 void at_elbow_filter_step(at_arm *a, const arm_in *in, int resting, at_real dt, arm_out *out)
@@ -358,6 +401,7 @@ void at_elbow_filter_step(at_arm *a, const arm_in *in, int resting, at_real dt, 
     at_real sig = EKF_GYR_DENSITY_RAD_S_RTHZ * at_sqrt(AT_R(0.5) / a->period_s) * at_v3_norm(sp) +
                   EKF_VEL_FLOOR_M_S;
     at_real rv = sig * sig, nis = AT_R(0.0);
+    at_real s2 = sth * sth, pv[4] = {post_var(P, s2)}; /* see sig_extra_step */
     for (int k = 0; k < 3; k++) {
         /* h_k = v_k − (ω×s)_k − θ̇·e'_k − ṗ·u_k at x0; z = 0 */
         at_real h0 = x0[2 + k] - ws[k] - x0[1] * ep[k] - x0[9] * u[k];
@@ -399,6 +443,7 @@ void at_elbow_filter_step(at_arm *a, const arm_in *in, int resting, at_real dt, 
         at_real wx = -at_v3_dot(in->omega, in->x);
         ekf_scalar(x, P, hi, hv, 1, wx - x[9], EKF_S_PRON_RATE / dt);
     }
+    pv[1] = post_var(P, s2);
     {
         /* the elbow ZUPT (see EKF_STILL_M_S2): pinned along the circle's tangent */
         at_real wr[3], r3[3];
@@ -439,8 +484,8 @@ void at_elbow_filter_step(at_arm *a, const arm_in *in, int resting, at_real dt, 
                 a->still_s = AT_R(0.0);
         }
     }
-    if (resting && pron)
-        relax_elbow(in, x, P, dt);
+    int relaxed = resting && pron ? relax_elbow(in, x, P, dt) : 0;
+    pv[2] = post_var(P, s2);
     if (resting) {
         for (int k = 0; k < 3; k++) {
             int hi[1] = {2 + k};
@@ -453,6 +498,9 @@ void at_elbow_filter_step(at_arm *a, const arm_in *in, int resting, at_real dt, 
     for (int i = 0; i < NX; i++)
         if (!(P[i * NX + i] > AT_R(1e-12)))
             P[i * NX + i] = AT_R(1e-12);
+    pv[3] = post_var(P, s2);
+    if (pron)
+        sig_extra_step(a, pv, relaxed, s2, dt);
 
     /* --- elbow limits: the state is clamped and the rate into the limit removed */
     int hit = 0;

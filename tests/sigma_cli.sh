@@ -8,6 +8,11 @@
 # and float builds) with a margin, and checked to FAIL with σ replaced by a constant 2 cm
 # (drinking: within 2σ 1.00 -> 0.03, σ 43 -> 2 cm) or by the filter's covariance alone
 # (the earlier formula, L1·√(P_θθ + sin²θ·P_pp): within 2σ 0.02–0.37 in all four trials).
+# Turning a key with --pron estimate (rests with the hand low, where the relaxed elbow pulls
+# p to a prior): σ must keep the spread of that prior and of the elbow pin, which shrink
+# the filter's P without measuring the posture; with P's shrinkage taken at face value
+# (σ without at_arm::sig_extra) the two trials' rows within 2σ are 0.798 and 0.789, with it
+# 0.866 and 0.876 (double build), so the bound 0.83 fails on the over-confident σ.
 # The seeds are not those of bench/forearm_rotation.sh, which reports the README's figures.
 # usage: sigma_cli.sh SIM DUMP
 set -u
@@ -62,12 +67,14 @@ set -- $(run forearm_fixed 601 forearm fixed) ; ff_in=${1:--}; ff_sg=${2:--}; ec
 set -- $(run forearm_est 601 forearm estimate); fe_in=${1:--}; fe_sg=${2:--}; echo "forearm, --pron estimate: in_2sig $fe_in, σ $fe_sg cm, error ${3:--} cm"
 set -- $(run drink_fixed 602 drink fixed); df_in=${1:--}; df_sg=${2:--}; echo "drink, --pron fixed: in_2sig $df_in, σ $df_sg cm, error ${3:--} cm"
 set -- $(run key_est 603 key estimate); ke_in=${1:--}; ke_sg=${2:--}; echo "key, --pron estimate: in_2sig $ke_in, σ $ke_sg cm, error ${3:--} cm"
+set -- $(run key_est2 607 key estimate); k2_in=${1:--}; echo "key (seed 607), --pron estimate: in_2sig $k2_in, σ ${2:--} cm, error ${3:--} cm"
 check "forearm fixed: rows within 2σ" "$ff_in" ">=" 0.85
 check "forearm fixed: mean σ (cm), the posture is seen" "$ff_sg" "<=" 5
 check "forearm estimate: rows within 2σ" "$fe_in" ">=" 0.85
 check "forearm estimate: mean σ (cm)" "$fe_sg" "<=" 5
 check "drink fixed: rows within 2σ" "$df_in" ">=" 0.85
 check "drink fixed: mean σ (cm), a guess says so" "$df_sg" ">=" 20
-check "key estimate: rows within 2σ" "$ke_in" ">=" 0.5
+check "key estimate: rows within 2σ" "$ke_in" ">=" 0.83
+check "key estimate (seed 607): rows within 2σ" "$k2_in" ">=" 0.83
 [ "$fails" -eq 0 ] || { echo "sigma_cli: $fails check(s) failed" >&2; exit 1; }
 echo "sigma_cli: all checks passed"
