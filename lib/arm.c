@@ -39,6 +39,7 @@ void at_arm_settings_default(at_arm_settings *s)
     s->anneal_step_max_m = AT_R(0.1);
     s->rng_seed = 1u;
     s->estimate_pron = 0;
+    s->adapt_start_pose = 1;
 }
 
 static int finite_n(const at_real *v, int n)
@@ -73,7 +74,8 @@ at_status at_arm_check(const at_arm_settings *s)
         (s->method != AT_METHOD_KINEMATIC && s->method != AT_METHOD_ANNEALED &&
          s->method != AT_METHOD_CHAIN) ||
         (s->seeder != AT_SEEDER_BUILTIN && s->seeder != AT_SEEDER_NLOPT) ||
-        (s->estimate_pron != 0 && s->estimate_pron != 1))
+        (s->estimate_pron != 0 && s->estimate_pron != 1) ||
+        (s->adapt_start_pose != 0 && s->adapt_start_pose != 1))
         return AT_ERR_BAD_ENUM;
     if (s->anneal_iterations > AT_ANNEAL_MAX_ITER || s->seed_iterations > 20u)
         return AT_ERR_BAD_GAIN;
@@ -124,6 +126,16 @@ at_status at_arm_init(at_arm *a, const at_arm_settings *s)
         return at_seed_create(s->seeder, &a->nlopt);
 #endif
     return AT_OK;
+}
+
+void at_arm_restart(at_arm *a, const at_real q[5])
+{
+    for (int i = 0; i < 5; i++)
+        a->set.start_pose_rad[i] = a->last_angles[i] = q[i];
+    at_elbow_filter_reset(a, q[3]);
+#if AT_HAVE_CORRECTION
+    at_correction_reset(a);
+#endif
 }
 
 void at_arm_free(at_arm *a)

@@ -88,6 +88,8 @@ at_real at_arm_pron_of_axis(const at_real R_wf[9], const at_real y_h[3]);
  * segments, y_h ∥ x_U × x_F; near a straight elbow that cross product fades, and the axis
  * of pron_hint (the previous value) takes over. */
 at_real at_arm_pron_from(const at_real elbow[3], const at_real R_wf[9], at_real pron_hint);
+/* The ranges above as arrays, in the order flex, abd, rot, elbow, pron. */
+extern const at_real at_arm_limit_lo[5], at_arm_limit_hi[5];
 /* 1 when any of q (flex, abd, rot, elbow, pron) lies more than AT_ARM_LIMIT_TOL_RAD
  * outside its range. */
 int at_arm_beyond_limits(const at_real q[5]);
@@ -119,6 +121,9 @@ void at_arm_elbow_paper(const at_real sensor[3], const at_real phi[3], at_real l
 at_status at_arm_check(const at_arm_settings *s);
 /* Starts the model; the NLopt seeding allocates here (and only here). */
 at_status at_arm_init(at_arm *a, const at_arm_settings *s);
+/* Restarts the estimators from the start posture q (flex, abd, rot, elbow, pron), which
+ * replaces the configured one (a posture fitted to the initial rest). */
+void at_arm_restart(at_arm *a, const at_real q[5]);
 void at_arm_free(at_arm *a);
 /* The sensor's orientation R_WS and position in W for the configured start posture. */
 void at_arm_start_sensor(const at_arm_settings *s, at_real R_ws[9], at_real pos_m[3]);

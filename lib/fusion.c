@@ -219,6 +219,36 @@ static at_real onset_floor(const at_fusion *f, const at_real mean[3])
     return floor;
 }
 
+/* The orientation at the end of the initial rest: the reference's attitude tilted onto the
+ * rest's mean specific force ma, the field (if any) held as the heading reference. */
+static void start_orientation(at_fusion *f, const at_real ma[3])
+{
+    const at_fusion_settings *s = &f->set;
+    at_orient_from_gravity(f->R_ws, ma, f->init_R);
+    at_orient_start(&f->orient, f->R_ws, ma, s->tilt_gain);
+    if (s->mag_gain > AT_R(0.0) && f->init_mag_count > 0) {
+        at_real mm[3];
+        iv_scale(mm, f->init_mag_sum, AT_R(1.0) / (at_real)f->init_mag_count);
+        /* free model: the field gives the heading (x east, y north); arm model: the start
+         * posture gives it and the field is only held */
+        at_orient_mag_start(&f->orient, mm, !f->has_init_R);
+        at_orient_get(&f->orient, f->R_ws);
+    }
+}
+
+void at_fusion_rebase(at_fusion *f, const at_real R_ws0[9], const at_real pos0[3])
+{
+    at_m3_copy(f->init_R, R_ws0);
+    at_m3_orthonormalize(f->init_R);
+    iv_copy(f->init_pos, pos0);
+    iv_copy(f->pos_m, pos0);
+    if (f->initialised && f->init_count > 0) {
+        at_real ma[3];
+        iv_scale(ma, f->init_acc_sum, AT_R(1.0) / (at_real)f->init_count);
+        start_orientation(f, ma);
+    }
+}
+
 /* The initial rest: average, then start everything from the averages. */
 static void init_rest_step(at_fusion *f, const at_real acc[3], const at_real gyr[3],
                            const at_real *mag, at_real dt)
@@ -274,15 +304,7 @@ static void init_rest_step(at_fusion *f, const at_real acc[3], const at_real gyr
     if (s->calibrate_gravity && gn > AT_R(0.5) * s->gravity_m_s2 &&
         gn < AT_R(1.5) * s->gravity_m_s2)
         f->gravity_m_s2 = gn;
-    at_orient_start(&f->orient, f->R_ws, ma, s->tilt_gain);
-    if (s->mag_gain > AT_R(0.0) && f->init_mag_count > 0) {
-        at_real mm[3];
-        iv_scale(mm, f->init_mag_sum, AT_R(1.0) / (at_real)f->init_mag_count);
-        /* free model: the field gives the heading (x east, y north); arm model: the start
-         * posture gives it and the field is only held */
-        at_orient_mag_start(&f->orient, mm, !f->has_init_R);
-        at_orient_get(&f->orient, f->R_ws);
-    }
+    start_orientation(f, ma);
     at_rest_init(&f->rest);
     f->initialised = 1;
     f->at_rest = 1;

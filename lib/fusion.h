@@ -63,6 +63,10 @@ at_status at_fusion_check(const at_fusion_settings *s);
  * (heading and position reference); NULL for the free model (identity heading, origin). */
 void at_fusion_init(at_fusion *f, const at_fusion_settings *s, const at_real R_ws0[9],
                     const at_real pos0[3]);
+/* A new start-posture reference (orientation and position, as for at_fusion_init), e.g. a
+ * start posture fitted to the initial rest: before the rest ends it replaces the one given
+ * to at_fusion_init; after, the orientation restarts from the rest's averages with it. */
+void at_fusion_rebase(at_fusion *f, const at_real R_ws0[9], const at_real pos0[3]);
 /* One sample: specific force (m/s², sensor frame), rate of turn (rad/s), magnetometer (any
  * unit) or NULL, and the time since the previous sample (s, > 0; a gap's real duration). */
 void at_fusion_step(at_fusion *f, const at_real acc[3], const at_real gyr[3],

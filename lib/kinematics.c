@@ -75,12 +75,14 @@ at_real at_arm_pron_from(const at_real elbow[3], const at_real R_wf[9], at_real 
     return at_arm_pron_of_axis(R_wf, y);
 }
 
+const at_real at_arm_limit_lo[5] = {AT_ARM_FLEX_MIN_RAD, AT_ARM_ABD_MIN_RAD, AT_ARM_ROT_MIN_RAD,
+                                    AT_ARM_ELBOW_MIN_RAD, AT_ARM_PRON_MIN_RAD};
+const at_real at_arm_limit_hi[5] = {AT_ARM_FLEX_MAX_RAD, AT_ARM_ABD_MAX_RAD, AT_ARM_ROT_MAX_RAD,
+                                    AT_ARM_ELBOW_MAX_RAD, AT_ARM_PRON_MAX_RAD};
+
 int at_arm_beyond_limits(const at_real q[5])
 {
-    static const at_real lo[5] = {AT_ARM_FLEX_MIN_RAD, AT_ARM_ABD_MIN_RAD, AT_ARM_ROT_MIN_RAD,
-                                  AT_ARM_ELBOW_MIN_RAD, AT_ARM_PRON_MIN_RAD};
-    static const at_real hi[5] = {AT_ARM_FLEX_MAX_RAD, AT_ARM_ABD_MAX_RAD, AT_ARM_ROT_MAX_RAD,
-                                  AT_ARM_ELBOW_MAX_RAD, AT_ARM_PRON_MAX_RAD};
+    const at_real *lo = at_arm_limit_lo, *hi = at_arm_limit_hi;
     for (int i = 0; i < 5; i++)
         if (!(q[i] >= lo[i] - AT_ARM_LIMIT_TOL_RAD && q[i] <= hi[i] + AT_ARM_LIMIT_TOL_RAD))
             return 1;

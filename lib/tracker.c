@@ -11,6 +11,7 @@
 #include "armtrack/armtrack.h"
 #include "fusion.h"
 #include "math3.h"
+#include "start_posture.h"
 #if AT_HAVE_TWO_SENSOR
 #include "twosensor.h"
 #endif
@@ -674,12 +675,24 @@ static void step_two(tracker_state *s, const queued_sample *smp, const at_real *
 
 
 /* The initial rest against the configured start posture: at rest the accelerometer reads
- * +g along world z, which the start posture's R_WS puts at R_WSᵀ·e_z (its third row) in the
- * sensor frame. More than AT_START_POSE_TOL_RAD between that and the rest's mean specific
- * force means the recording began in another posture (or with another mounting) than
- * configured, and the arm model's start is wrong by as much. Assumed: 20°, well above a
- * strap's few degrees of mounting error and the spread of an "arm hanging" posture; the
- * case it is for (elbow at 90° against the default straight arm) is 90°. */
+ * +g along world z, which the start posture's R_WS puts at R_WSᵀ·e_z in the sensor frame.
+ * More than AT_START_POSE_TOL_RAD between that and the rest's mean specific force means the
+ * recording began in another posture (or with another mounting) than configured. Assumed:
+ * 20°, well above a strap's few degrees of mounting error and the spread of an "arm
+ * hanging" posture; the case it is for (elbow at 90° against the default straight arm) is
+ * 90°.
+ * With at_arm_settings::adapt_start_pose the tracking then starts from the posture nearest
+ * to the configured one that explains the rest's gravity, the forearm sensor's and, with
+ * two sensors, the upper-arm sensor's (start_posture.c): the arm's estimators restart from
+ * its elbow flexion and forearm rotation. With two sensors (four tilt equations) every
+ * fusion also takes its orientation and position as the start reference: the segments'
+ * heading about the vertical, which gravity does not see, is the fitted posture's. With one
+ * sensor the forearm's heading stays the configured posture's turned by the smallest
+ * rotation onto gravity (fusion.c), and the shoulder angles follow from it and the fitted
+ * elbow: the fitted posture's heading is only as good as its split of a tilt between the
+ * shoulder and the elbow, which one sensor cannot see (start 0,20,0,30, forearm pattern,
+ * 60 s: 3.84 cm this way, 7.91 cm with the fitted heading, 5.47 cm not adapted; start
+ * 10,5,0,15: 3.50-3.88 against 2.62-3.50 and 4.83-4.85 cm). */
 #define AT_START_POSE_TOL_RAD (AT_R(20.0) * AT_DEG)
 #if defined(__GNUC__)
 __attribute__((noinline)) /* once a run: keep its frame off at_step's deepest path */
@@ -687,19 +700,41 @@ __attribute__((noinline)) /* once a run: keep its frame off at_step's deepest pa
 static void check_start_posture(tracker_state *s)
 {
     const at_fusion *f = &s->fusion;
-    at_real R0[9], p0[3], ma[3];
+    at_real q[5], ma[3];
+    const at_real *up = NULL;
     if (f->init_count == 0)
         return;
-    at_arm_start_sensor(&s->arm.set, R0, p0);
     at_v3_scale(ma, f->init_acc_sum, AT_R(1.0) / (at_real)f->init_count);
-    at_real n = at_v3_norm(ma);
-    if (!(n > AT_R(0.0)))
-        return;
-    at_real c = (ma[0] * R0[6] + ma[1] * R0[7] + ma[2] * R0[8]) / n;
-    c = c > AT_R(1.0) ? AT_R(1.0) : (c < AT_R(-1.0) ? AT_R(-1.0) : c);
-    s->stats.start_pose_tilt_rad = at_acos(c);
+    const int adapt = s->arm.set.adapt_start_pose;
+#if AT_HAVE_TWO_SENSOR
+    at_real mu[3];
+    const at_fusion *fu = &s->fusion_upper;
+    if (adapt && s->cfg.upper_arm_sensor != 0 && !s->stats.upper_absent && fu->init_count > 0) {
+        at_v3_scale(mu, fu->init_acc_sum, AT_R(1.0) / (at_real)fu->init_count);
+        up = mu;
+    }
+#endif
+    s->stats.start_pose_fit_tilt_rad = at_start_posture_fit(
+        &s->arm.set, ma, up, adapt ? AT_START_POSTURE_ITER : 0u, q, &s->stats.start_pose_tilt_rad);
     if (s->stats.start_pose_tilt_rad > AT_START_POSE_TOL_RAD)
         s->stats.start_pose_mismatch = 1;
+    if (adapt) {
+        s->stats.start_pose_adapted = 1;
+        at_arm_restart(&s->arm, q);
+#if AT_HAVE_TWO_SENSOR
+        if (up) { /* the upper-arm sensor's rest was fitted too */
+            at_real R0[9], p0[3];
+            at_arm_start_sensor(&s->arm.set, R0, p0);
+            at_fusion_rebase(&s->fusion, R0, p0);
+            at_fusion_rebase(&s->fusion_one, R0, p0);
+            at_two_start_upper(&s->arm.set, R0, p0);
+            at_fusion_rebase(&s->fusion_upper, R0, p0);
+            at_two_init(&s->two, &s->arm.set);
+        }
+#endif
+    }
+    for (int i = 0; i < 5; i++)
+        s->stats.start_pose_fit_rad[i] = q[i];
 }
 
 at_status at_step(at_tracker *t)

@@ -131,8 +131,14 @@ cmp -s "$DEMO" "$W/rec.xbus" || fail "--output = input damaged the recording"
 # a recording started with the elbow at 90 deg, tracked with the default start posture
 "$SIM" --pattern forearm --duration 6 --seed 3 --start-pose 0,0,0,90 --output "$W/bent.xbus" \
     2>/dev/null || fail "armtrack-sim failed"
-expect 0 'warning: at the initial rest gravity is (8[5-9]|9[0-5]) deg from where the start posture \(--start-pose 0,0,0,0\) puts it' \
+# (adapted: a 90-deg forward tilt of the forearm is shared by the priors of
+# lib/start_posture.c as shoulder flexion 52.3 deg, elbow 36.3 deg, hand-derived in
+# tests/test_start_posture.c)
+expect 0 'warning: at the initial rest gravity is (8[5-9]|9[0-5]) deg from where the start posture \(--start-pose 0,0,0,0,0\) puts it.*tracking from the nearest posture that fits it, 5[1-3],-?[01],-?[01],3[5-7],-?[01] ' \
     --file "$W/bent.xbus"
+expect 0 'warning: at the initial rest gravity is (8[5-9]|9[0-5]) deg .*with --adapt-start off the arm.s poses will be wrong' \
+    --file "$W/bent.xbus" --adapt-start off
+expect 2 "bad value 'maybe' for --adapt-start" --file "$W/bent.xbus" --adapt-start maybe
 expect 0 '' --file "$W/bent.xbus" --start-pose 0,0,0,90
 checks=$((checks + 1))
 grep -q warning "$W/err" && fail "warning with the right --start-pose: $(cat "$W/err")"

@@ -13,7 +13,7 @@ unit_tests = {
   'test_prefilter': 'fusion', 'test_orient': 'fusion', 'test_integrate': 'fusion',
   'test_fusion': 'fusion', 'test_magdist': 'fusion',
   'test_arm': 'arm', 'test_energy': 'arm', 'test_seed': 'arm', 'test_anneal': 'arm',
-  'test_register': 'arm', 'test_twosensor': 'two', 'test_calib': 'two',
+  'test_register': 'arm', 'test_start_posture': 'arm', 'test_twosensor': 'two', 'test_calib': 'two',
   'test_tracker': 'tracker', 'test_alloc': 'tracker',
   'test_sim': 'sim', 'test_sim_task': 'sim',
   'test_faults': 'faults',
@@ -124,6 +124,13 @@ endif
 # sensors): absolute bounds that fail when the fusion or the arm model is broken.
 if get_option('two_sensor') and tool_exes.has_key('armtrack-dump') and tool_exes.has_key('armtrack-sim') and tool_exes.has_key('armtrack-eval')
   test('accuracy_cli', find_program('sh'), args: [files('accuracy_cli.sh'), tool_exes['armtrack-sim'],
+    tool_exes['armtrack-dump'], tool_exes['armtrack-eval']], suite: 'accuracy', timeout: 300)
+endif
+
+# A start posture other than the configured one, adapted to from the initial rest's
+# gravity (one and two sensors; fails with --adapt-start off).
+if get_option('two_sensor') and tool_exes.has_key('armtrack-dump') and tool_exes.has_key('armtrack-sim') and tool_exes.has_key('armtrack-eval')
+  test('start_cli', find_program('sh'), args: [files('start_cli.sh'), tool_exes['armtrack-sim'],
     tool_exes['armtrack-dump'], tool_exes['armtrack-eval']], suite: 'accuracy', timeout: 300)
 endif
 

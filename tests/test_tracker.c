@@ -628,12 +628,20 @@ END_TEST
 /* A recording started with the elbow at 90° (forearm forward: at rest the accelerometer
  * reads (0, 0, -g), the third row of C0·Ry(90°) times g) while the start posture is left at
  * the default straight arm, whose rest reads (-g, 0, 0): 90° apart, so the tracker reports
- * the mismatch. With --start-pose 0,0,0,90 the same rest matches. */
+ * the mismatch. With --start-pose 0,0,0,90 the same rest matches. The tracking starts from
+ * the fitted posture: a forward forearm tilt T = 90° in the sagittal plane, shared by the
+ * priors (lib/start_posture.c, σ_m = 5°, σ_flex = 30°, σ_elbow = 25°) as elbow
+ * T/(1 + (30² + 5²)/25²) = 36.290°, shoulder flexion 36.290·30²/25² = 52.258°, leaving
+ * 1.452° to the mounting (hand-derived in tests/test_start_posture.c); with adaptation off,
+ * from the configured posture. */
 START_TEST(start_posture_mismatch_is_detected)
 {
-    for (int configured = 0; configured < 2; configured++) {
+    for (int run = 0; run < 3; run++) {
+        const int configured = run == 1, adapt = run != 2;
         at_config c;
         at_config_default(&c);
+        ck_assert_int_eq(c.arm.adapt_start_pose, 1);
+        c.arm.adapt_start_pose = adapt;
         if (configured)
             c.arm.start_pose_rad[3] = (at_real)(3.14159265358979323846 / 2);
         ck_assert_int_eq(at_init(&trk, &c), AT_OK);
@@ -648,6 +656,14 @@ START_TEST(start_posture_mismatch_is_detected)
         ck_assert_uint_eq(st.start_pose_mismatch, configured ? 0 : 1);
         ck_assert_double_eq_tol((double)st.start_pose_tilt_rad,
                                 configured ? 0.0 : 3.14159265358979323846 / 2, 1e-3);
+        ck_assert_uint_eq(st.start_pose_adapted, (uint64_t)adapt);
+        const double d = 3.14159265358979323846 / 180.0;
+        const double flex = run == 0 ? 52.258 : 0.0, elbow = run == 0 ? 36.290 : run == 1 ? 90 : 0;
+        ck_assert_double_eq_tol((double)st.start_pose_fit_rad[0], flex * d, 2e-3 * d);
+        ck_assert_double_eq_tol((double)st.start_pose_fit_rad[1], 0.0, 1e-3 * d);
+        ck_assert_double_eq_tol((double)st.start_pose_fit_rad[3], elbow * d, 2e-3 * d);
+        ck_assert_double_eq_tol((double)st.start_pose_fit_tilt_rad,
+                                run == 0 ? 1.452 * d : run == 2 ? 90 * d : 0.0, 2e-3 * d);
         at_free(&trk);
     }
 }

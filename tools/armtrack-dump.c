@@ -95,6 +95,9 @@ static void usage(FILE *f)
             "                       defaults %.2f, %.2f, %.2f)\n"
             "  --start-pose FLEX,ABD,ROT,ELBOW[,PRON]  start posture (deg; default 0,0,0,0,0:\n"
             "                       arm hanging straight down, palm forward)\n"
+            "  --adapt-start on|off  on (default): track from the posture nearest to\n"
+            "                       --start-pose that fits the initial rest's gravity\n"
+            "                       (both sensors' with two); off: --start-pose as given\n"
             "  --side right|left    which arm wears the sensor (default right)\n"
             "  --pron fixed|estimate  one sensor, methods 2 and 3: the forearm rotation held\n"
             "                       at the start posture's (default) or estimated (README)\n"
@@ -229,6 +232,7 @@ enum {
     OPT_MAG_GAIN,
     OPT_SIDE,
     OPT_PRON,
+    OPT_ADAPT_START,
     OPT_FOREARM_SENSOR,
     OPT_UPPER_ARM_SENSOR,
     OPT_RATE,
@@ -271,6 +275,7 @@ static const struct option long_opts[] = {
     {"mag-gain", required_argument, NULL, OPT_MAG_GAIN},
     {"side", required_argument, NULL, OPT_SIDE},
     {"pron", required_argument, NULL, OPT_PRON},
+    {"adapt-start", required_argument, NULL, OPT_ADAPT_START},
     {"forearm-sensor", required_argument, NULL, OPT_FOREARM_SENSOR},
     {"upper-arm-sensor", required_argument, NULL, OPT_UPPER_ARM_SENSOR},
     {"rate", required_argument, NULL, OPT_RATE},
@@ -452,6 +457,11 @@ static int handle_option(int id, const char *v, options *o)
     case OPT_PRON: {
         static const int vals_[] = {0, 1};
         PICK(o->cfg.arm.estimate_pron, int, "fixed", "estimate");
+        break;
+    }
+    case OPT_ADAPT_START: {
+        static const int vals_[] = {1, 0};
+        PICK(o->cfg.arm.adapt_start_pose, int, "on", "off");
         break;
     }
     case OPT_FOREARM_SENSOR:
@@ -894,13 +904,21 @@ static void warn_setup(const at_tracker *t, const options *o, run_state *rs)
     at_get_stats(t, &st);
     if (st.start_pose_mismatch && !rs->warned_pose) {
         const double k = 180.0 / 3.14159265358979323846;
-        const at_real *q = o->cfg.arm.start_pose_rad;
+        const at_real *q = o->cfg.arm.start_pose_rad, *e = st.start_pose_fit_rad;
         fprintf(stderr, "%s: warning: at the initial rest gravity is %.0f deg from where the "
-                        "start posture (--start-pose %.0f,%.0f,%.0f,%.0f) puts it: the "
-                        "recording began in another posture or mounting, and the arm's poses "
-                        "will be wrong; give its --start-pose (or --mount)\n",
+                        "start posture (--start-pose %.0f,%.0f,%.0f,%.0f,%.0f) puts it: the "
+                        "recording began in another posture or mounting; ",
                 prog, (double)st.start_pose_tilt_rad * k, (double)q[0] * k, (double)q[1] * k,
-                (double)q[2] * k, (double)q[3] * k);
+                (double)q[2] * k, (double)q[3] * k, (double)q[4] * k);
+        if (st.start_pose_adapted)
+            fprintf(stderr, "tracking from the nearest posture that fits it, "
+                            "%.0f,%.0f,%.0f,%.0f,%.0f (%.0f deg left to the mounting); give "
+                            "the real --start-pose (or --mount) if known\n",
+                    (double)e[0] * k, (double)e[1] * k, (double)e[2] * k, (double)e[3] * k,
+                    (double)e[4] * k, (double)st.start_pose_fit_tilt_rad * k);
+        else
+            fprintf(stderr, "with --adapt-start off the arm's poses will be wrong; give its "
+                            "--start-pose (or --mount)\n");
         rs->warned_pose = 1;
     }
     const at_xbus_config *xc = at_get_xbus_config(t);

@@ -123,6 +123,10 @@ typedef struct at_arm_settings {
     int estimate_pron;            /**< one sensor, methods 2 and 3: 1 estimates the forearm
                                        rotation; 0 (default) holds it at the start posture's
                                        (the paper's four-variable model); see the README */
+    int adapt_start_pose;         /**< 1 (default): the posture the tracking starts from is
+                                       the one nearest to start_pose_rad that explains the
+                                       initial rest's gravity (both sensors' with two);
+                                       0: start_pose_rad as given. See the README */
 } at_arm_settings;
 
 /** Everything at_init() needs. Start from at_config_default(). */
@@ -237,6 +241,15 @@ typedef struct at_stats {
                                        20° from what the configured start posture predicts
                                        (the recording began in another posture) */
     at_real start_pose_tilt_rad; /**< that angle (arm model; 0 until the initial rest ends) */
+    uint64_t start_pose_adapted; /**< 1: the tracking started from a posture fitted to the
+                                      initial rest's gravity (at_arm_settings::
+                                      adapt_start_pose), given in start_pose_fit_rad */
+    at_real start_pose_fit_rad[5]; /**< flex, abd, rot, elbow, pron the tracking started
+                                        from (arm model; the configured posture when not
+                                        adapted; 0 until the initial rest ends) */
+    at_real start_pose_fit_tilt_rad; /**< the angle between the forearm sensor's gravity and
+                                          the one the fitted posture predicts (left to the
+                                          mounting) */
 } at_stats;
 
 /** @} */
@@ -247,7 +260,7 @@ typedef struct at_stats {
 
 /** Bytes of tracker state besides the sample queue and the XBus payload buffer (checked at
  *  build time against the real state; measured: float 2.2 KiB one-sensor (Cortex-M4F:
- *  the whole state 2,704 B, 2,186 B of it besides the queue and payload buffer) / 4.5–4.75
+ *  the whole state 2,752 B, 2,234 B of it besides the queue and payload buffer) / 4.5–4.75
  *  KiB with two-sensor support, double
  *  8.3–8.5 KiB with two-sensor support:
  *  two-sensor tracking runs a one-sensor estimate alongside, for the fall-back). */

@@ -1,0 +1,97 @@
+#!/bin/sh
+# A start posture other than the configured one: armtrack-sim starts the subject in another
+# posture than the tracker is told (the default, arm hanging straight); armtrack-dump must
+# adapt to it from the initial rest's gravity (--adapt-start on, the default) and say so on
+# stderr; armtrack-eval scores it (--skip 3: the initial rest). 40-s trials.
+#
+# The bounds are the issue's bars, not values measured here: one sensor, a model violation
+# costs at most 4 cm of mean wrist error; two sensors, 1 cm and 2° of elbow-flexion RMS.
+# Measured (double build; "adapted / --adapt-start off"):
+#   one sensor, forearm pattern, start 10,5,0,15 (bench/tasks.sh's start condition):
+#     seed 7 3.41 / 4.83 cm, seed 8 2.62 / 4.85 cm, left arm seed 9 3.47 / 4.84 cm
+#   two sensors, start 15,10,0,25: drink 0.42 / 12.96 cm, 0.6 / 33.5°; forearm pattern, left
+#     arm 0.49 / 21.22 cm, 1.5 / 23.5°
+# With one sensor gravity cannot split a forward tilt of the forearm between the shoulder
+# and the elbow: the fit shares it by the priors (lib/start_posture.c), and what it gets
+# wrong of the elbow stays (about 3.4 cm against 1.8 cm started as configured; a start with
+# the elbow alone at 25° is 4.01 / 4.99 cm, beyond the bar, and not a check here). Its
+# elbow-flexion RMS is printed, not bounded (6.2-8.3° adapted, 10.9-11.4° without).
+# The last check runs the two-sensor drink with --adapt-start off: it must exceed the bound
+# (the trial is one the adaptation is needed for).
+# usage: start_cli.sh SIM DUMP EVAL
+set -u
+SIM=${1:?usage: start_cli.sh SIM DUMP EVAL}
+DUMP=${2:?}
+EVAL=${3:?}
+W=$(mktemp -d "${TMPDIR:-/tmp}/start_cli.XXXXXX") || exit 1
+trap 'rm -rf "$W"' EXIT INT TERM
+fails=0
+checks=0
+jget() { grep "^  \"$2\":" "$1" | tr ',{}' '\n\n\n' | sed -n "s/^ *\"$3\": *\(.*\)$/\1/p" | head -n 1; }
+# check NAME GOT OP BOUND UNIT: GOT (finite) must be <= BOUND (OP le) or > BOUND (OP gt)
+check() {
+    if awk -v g="$2" -v op="$3" -v b="$4" 'BEGIN { if (g == "" || g != g + 0) exit 1
+        exit !(op == "le" ? g <= b : g > b) }'; then
+        checks=$((checks + 1))
+        echo "ok   $1: $2 $5 ($3 $4)"
+    else
+        echo "FAIL $1: got '$2' $5, want $3 $4" >&2
+        fails=$((fails + 1))
+    fi
+}
+# run NAME SENSORS "SIM ARGS" "DUMP ARGS" WRIST_CM FLEX_DEG|- [gt]
+run() {
+    b=$W/$1
+    us=
+    [ "$2" = 2 ] && us="--upper-arm-sensor 2"
+    # shellcheck disable=SC2086
+    if ! "$SIM" --sensors "$2" --duration 40 $3 --output "$b.xbus" --truth "$b.truth.csv" \
+        2>"$b.sim.err"; then
+        echo "FAIL $1: armtrack-sim: $(cat "$b.sim.err")" >&2
+        fails=$((fails + 1))
+        return
+    fi
+    # shellcheck disable=SC2086
+    if ! "$DUMP" --file "$b.xbus" $us $4 --output "$b.csv" 2>"$b.err"; then
+        echo "FAIL $1: armtrack-dump: $(tail -n 1 "$b.err")" >&2
+        fails=$((fails + 1))
+        return
+    fi
+    if ! "$EVAL" --estimate "$b.csv" --truth "$b.truth.csv" --skip 3 --format json \
+        >"$b.json" 2>"$b.eerr"; then
+        echo "FAIL $1: armtrack-eval: $(cat "$b.eerr")" >&2
+        fails=$((fails + 1))
+        return
+    fi
+    w=$(jget "$b.json" wrist mean_m | awk '{ if ($1 == $1 + 0) printf "%.2f", $1 * 100 }')
+    f=$(grep -o '"elbow_flex_rms_deg": *[0-9.e+-]*' "$b.json" | sed 's/.*: *//')
+    op=${7:-le}
+    check "$1 wrist mean" "$w" "$op" "$5" cm
+    if [ "$op" = le ] && [ "$6" != - ]; then
+        check "$1 elbow flexion RMS" "$f" le "$6" deg
+    else
+        echo "     $1 elbow flexion RMS: $f deg"
+    fi
+    if [ "$op" = le ]; then
+        # the warning names the configured and the fitted posture
+        if grep -q "start posture (--start-pose 0,0,0,0,0).*tracking from the nearest posture that fits it, [-0-9]*,[-0-9]*,[-0-9]*,[-0-9]*,[-0-9]*" "$b.err"; then
+            checks=$((checks + 1))
+            echo "ok   $1 warning: $(grep -o 'fits it, [-0-9,]*' "$b.err")"
+        else
+            echo "FAIL $1: no start-posture warning naming the fitted posture: $(cat "$b.err")" >&2
+            fails=$((fails + 1))
+        fi
+    fi
+}
+
+run fore1-s7 1 "--pattern forearm --seed 7 --start-pose 10,5,0,15" "" 4 -
+run fore1-s8 1 "--pattern forearm --seed 8 --start-pose 10,5,0,15" "" 4 -
+run fore1-left 1 "--pattern forearm --seed 9 --side left --start-pose 10,5,0,15" "--side left" 4 -
+run fore1-abd 1 "--pattern forearm --seed 105 --start-pose 0,20,0,30" "" 4 -
+run fore1-abd-mount 1 "--pattern forearm --seed 105 --start-pose 0,20,0,30 --mount-error 5,3,5" "" 4 -
+run drink2 2 "--pattern drink --seed 7 --start-pose 15,10,0,25" "" 1 2
+run fore2-left 2 "--pattern forearm --seed 9 --side left --start-pose 15,10,0,25" "--side left" 1 2
+run drink2-off 2 "--pattern drink --seed 7 --start-pose 15,10,0,25" "--adapt-start off" 1 2 gt
+
+echo "start_cli: $checks checks passed, $fails failed"
+[ "$fails" -eq 0 ]
