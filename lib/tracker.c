@@ -681,7 +681,9 @@ static void step_two(tracker_state *s, const queued_sample *smp, const at_real *
  * 20°, well above a strap's few degrees of mounting error and the spread of an "arm
  * hanging" posture; the case it is for (elbow at 90° against the default straight arm) is
  * 90°.
- * With at_arm_settings::adapt_start_pose the tracking then starts from the posture nearest
+ * Within that tolerance the configured posture stands (a strap's error explains it as well),
+ * and two-sensor tracking's start snapshot takes the difference as the mountings'. Beyond
+ * it, with at_arm_settings::adapt_start_pose, the tracking starts from the posture nearest
  * to the configured one that explains the rest's gravity, the forearm sensor's and, with
  * two sensors, the upper-arm sensor's (start_posture.c): the arm's estimators restart from
  * its elbow flexion and forearm rotation. With two sensors (four tilt equations) every
@@ -714,11 +716,13 @@ static void check_start_posture(tracker_state *s)
         up = mu;
     }
 #endif
-    s->stats.start_pose_fit_tilt_rad = at_start_posture_fit(
-        &s->arm.set, ma, up, adapt ? AT_START_POSTURE_ITER : 0u, q, &s->stats.start_pose_tilt_rad);
-    if (s->stats.start_pose_tilt_rad > AT_START_POSE_TOL_RAD)
+    at_real *t0 = &s->stats.start_pose_tilt_rad;
+    s->stats.start_pose_fit_tilt_rad = at_start_posture_fit(&s->arm.set, ma, up, 0u, q, t0);
+    if (*t0 > AT_START_POSE_TOL_RAD)
         s->stats.start_pose_mismatch = 1;
-    if (adapt) {
+    if (adapt && s->stats.start_pose_mismatch) {
+        s->stats.start_pose_fit_tilt_rad =
+            at_start_posture_fit(&s->arm.set, ma, up, AT_START_POSTURE_ITER, q, t0);
         s->stats.start_pose_adapted = 1;
         at_arm_restart(&s->arm, q);
 #if AT_HAVE_TWO_SENSOR

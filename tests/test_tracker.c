@@ -633,7 +633,8 @@ END_TEST
  * priors (lib/start_posture.c, σ_m = 5°, σ_flex = 30°, σ_elbow = 25°) as elbow
  * T/(1 + (30² + 5²)/25²) = 36.290°, shoulder flexion 36.290·30²/25² = 52.258°, leaving
  * 1.452° to the mounting (hand-derived in tests/test_start_posture.c); with adaptation off,
- * from the configured posture. */
+ * or with the matching --start-pose (no mismatch: nothing to adapt), from the configured
+ * posture. */
 START_TEST(start_posture_mismatch_is_detected)
 {
     for (int run = 0; run < 3; run++) {
@@ -656,7 +657,7 @@ START_TEST(start_posture_mismatch_is_detected)
         ck_assert_uint_eq(st.start_pose_mismatch, configured ? 0 : 1);
         ck_assert_double_eq_tol((double)st.start_pose_tilt_rad,
                                 configured ? 0.0 : 3.14159265358979323846 / 2, 1e-3);
-        ck_assert_uint_eq(st.start_pose_adapted, (uint64_t)adapt);
+        ck_assert_uint_eq(st.start_pose_adapted, (uint64_t)(adapt && !configured));
         const double d = 3.14159265358979323846 / 180.0;
         const double flex = run == 0 ? 52.258 : 0.0, elbow = run == 0 ? 36.290 : run == 1 ? 90 : 0;
         ck_assert_double_eq_tol((double)st.start_pose_fit_rad[0], flex * d, 2e-3 * d);

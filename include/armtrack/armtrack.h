@@ -123,10 +123,12 @@ typedef struct at_arm_settings {
     int estimate_pron;            /**< one sensor, methods 2 and 3: 1 estimates the forearm
                                        rotation; 0 (default) holds it at the start posture's
                                        (the paper's four-variable model); see the README */
-    int adapt_start_pose;         /**< 1 (default): the posture the tracking starts from is
-                                       the one nearest to start_pose_rad that explains the
-                                       initial rest's gravity (both sensors' with two);
-                                       0: start_pose_rad as given. See the README */
+    int adapt_start_pose;         /**< 1 (default): when the initial rest's gravity is more
+                                       than 20° from where start_pose_rad puts it
+                                       (at_stats::start_pose_mismatch), the tracking starts
+                                       from the posture nearest to start_pose_rad that
+                                       explains it (both sensors' with two); 0: always
+                                       start_pose_rad as given. See the README */
 } at_arm_settings;
 
 /** Everything at_init() needs. Start from at_config_default(). */
@@ -242,8 +244,9 @@ typedef struct at_stats {
                                        (the recording began in another posture) */
     at_real start_pose_tilt_rad; /**< that angle (arm model; 0 until the initial rest ends) */
     uint64_t start_pose_adapted; /**< 1: the tracking started from a posture fitted to the
-                                      initial rest's gravity (at_arm_settings::
-                                      adapt_start_pose), given in start_pose_fit_rad */
+                                      initial rest's gravity (start_pose_mismatch with
+                                      at_arm_settings::adapt_start_pose), given in
+                                      start_pose_fit_rad */
     at_real start_pose_fit_rad[5]; /**< flex, abd, rot, elbow, pron the tracking started
                                         from (arm model; the configured posture when not
                                         adapted; 0 until the initial rest ends) */
