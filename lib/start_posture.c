@@ -57,6 +57,7 @@ static void sp_tilt(const at_real u[3], at_real d[2])
     d[1] = -k * u[0];
 }
 
+#if AT_HAVE_TWO_SENSOR
 /* Solves S·z = y in place for a symmetric positive definite n×n S (Cholesky). */
 static void sp_solve(at_real S[SP_NR * SP_NR], at_real y[SP_NR], int n)
 {
@@ -78,11 +79,22 @@ static void sp_solve(at_real S[SP_NR * SP_NR], at_real y[SP_NR], int n)
         y[i] /= S[i * n + i];
     }
 }
+#else
+/* Solves S·z = y in place for a symmetric positive definite 2×2 S (one sensor). */
+static void sp_solve(at_real S[4], at_real y[2], int n)
+{
+    (void)n;
+    at_real det = S[0] * S[3] - S[1] * S[1], y0 = y[0];
+    y[0] = (S[3] * y0 - S[1] * y[1]) / det;
+    y[1] = (S[0] * y[1] - S[1] * y0) / det;
+}
+#endif
 
 at_real at_start_posture_fit(const at_arm_settings *s, const at_real acc_f[3],
-                             const at_real *acc_u, unsigned iterations, at_real q[5],
+                             const at_real *acc_u, at_real gate_rad, at_real q[5],
                              at_real *tilt0_rad)
 {
+    unsigned iterations = AT_START_POSTURE_ITER;
     const at_real *lo = at_arm_limit_lo, *hi = at_arm_limit_hi;
     /* the measured up in each segment's frame, right-arm domain: R_mount·m, y mirrored for
      * a left arm (R_WS = M·R_W·M·R_mount and M·e_z = e_z) */
@@ -112,8 +124,11 @@ at_real at_start_posture_fit(const at_arm_settings *s, const at_real acc_f[3],
         at_arm_frames_pron(q, Ru, Rf);
         at_m3_apply(u, Rf, m[0]);
         sp_tilt(u, d);
-        if (it == 0)
+        if (it == 0) {
             *tilt0_rad = at_sqrt(d[0] * d[0] + d[1] * d[1]);
+            if (!(*tilt0_rad > gate_rad))
+                iterations = 0u;
+        }
         if (it >= iterations)
             break;
         /* the joints' world axes: C0·e_y, C0·Ry(f)·e_z, R_WU·e_x, R_WU·e_y, −R_WF·e_x */

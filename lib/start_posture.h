@@ -12,13 +12,14 @@
 /* The start posture nearest to the configured one (s->start_pose_rad) that explains the
  * mean specific force of the initial rest in the forearm sensor's frame (acc_f) and, with
  * two sensors, in the upper-arm sensor's (acc_u; NULL for one sensor); both in any unit.
- * Writes the joint angles to q (flex, abd, rot, elbow, pron; inside their ranges) after
- * that many Gauss-Newton iterations (0: q is the configured posture). Returns the angle
- * (rad) between the forearm sensor's measured gravity and the one q predicts (what is left
- * to the mounting), and in *tilt0_rad the one the configured posture predicts. Bounded
- * cost, no heap. */
+ * Only when the configured posture's gravity is more than gate_rad from the forearm
+ * sensor's: then q (flex, abd, rot, elbow, pron; inside their ranges) is that posture after
+ * AT_START_POSTURE_ITER Gauss-Newton iterations, else the configured one. Returns the
+ * angle (rad) between the forearm sensor's measured gravity and the one q predicts (what
+ * is left to the mounting), and in *tilt0_rad the one the configured posture predicts.
+ * Bounded cost, no heap. */
 at_real at_start_posture_fit(const at_arm_settings *s, const at_real acc_f[3],
-                             const at_real *acc_u, unsigned iterations, at_real q[5],
+                             const at_real *acc_u, at_real gate_rad, at_real q[5],
                              at_real *tilt0_rad);
 
 #endif

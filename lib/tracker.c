@@ -716,13 +716,13 @@ static void check_start_posture(tracker_state *s)
         up = mu;
     }
 #endif
-    at_real *t0 = &s->stats.start_pose_tilt_rad;
-    s->stats.start_pose_fit_tilt_rad = at_start_posture_fit(&s->arm.set, ma, up, 0u, q, t0);
-    if (*t0 > AT_START_POSE_TOL_RAD)
+    /* the fit runs beyond the tolerance (a gate of 4 rad, above any angle: never) */
+    s->stats.start_pose_fit_tilt_rad = at_start_posture_fit(
+        &s->arm.set, ma, up, adapt ? AT_START_POSE_TOL_RAD : AT_R(4.0), q,
+        &s->stats.start_pose_tilt_rad);
+    if (s->stats.start_pose_tilt_rad > AT_START_POSE_TOL_RAD)
         s->stats.start_pose_mismatch = 1;
     if (adapt && s->stats.start_pose_mismatch) {
-        s->stats.start_pose_fit_tilt_rad =
-            at_start_posture_fit(&s->arm.set, ma, up, AT_START_POSTURE_ITER, q, t0);
         s->stats.start_pose_adapted = 1;
         at_arm_restart(&s->arm, q);
 #if AT_HAVE_TWO_SENSOR

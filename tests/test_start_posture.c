@@ -43,7 +43,7 @@ static void fit(const at_arm_settings *s, const double truth[5], int two, double
 {
     at_real af[3], au[3], q[5], t0;
     rest_gravity(s, truth, af, au);
-    at_real left = at_start_posture_fit(s, af, two ? au : NULL, AT_START_POSTURE_ITER, q, &t0);
+    at_real left = at_start_posture_fit(s, af, two ? au : NULL, AT_R(-1.0), q, &t0);
     for (int i = 0; i < 5; i++)
         qd[i] = (double)q[i] / DEG;
     *left_deg = (double)left / DEG;
