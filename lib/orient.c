@@ -614,6 +614,15 @@ void at_orient_mag(at_orient *o, const at_real m_b[3], const at_real w_rad_s[3],
     if (!clean && o->mag_cand_s >= AT_MAG_NEW_S) {
         o->mag_ref_norm = o->mag_cand_norm;
         o->mag_ref_sdip = o->mag_cand_sdip;
+        /* A new field's horizontal direction is new too: the old reference heading is that
+         * of another field. Kept, it turned the heading by the angle between the two (a
+         * magnet on the strap, its offset not yet fitted, adopted as a steady field 20 s
+         * into wiping a table: 30° off, the wrist 9 cm). The heading reference is taken
+         * afresh from this field, as for a new hard-iron offset, so the heading stays the
+         * gyro's here, unless it is north (an absolute heading then follows the local
+         * field's north). */
+        if (!o->mag_abs_head)
+            set_ref_heading(o, wrap_pi(field_heading(o, me)));
         clean = 1;
         o->mag_clean_s = AT_MAG_MIN_CLEAN_S;
     }

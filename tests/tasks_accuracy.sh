@@ -3,7 +3,7 @@
 # rotates in each), on a reduced grid of bench/tasks.sh: each cell is that script's own
 # (--cell: armtrack-sim, armtrack-dump with its default method 2, armtrack-eval --skip 3,
 # the forearm-rotation RMS from the truth's pron_deg), so the README's table and this test
-# score the same way. Trials of 30 s or more; seeds 811-823, not the table's 101-109.
+# score the same way. Trials of 30 s or more; seeds 811-824, not the table's 101-109.
 #
 # Bounds are absolute. Two sensors are held to the project's bars for two sensors with
 # forearm rotation: mean wrist error <= 1 cm, elbow-flexion RMS <= 2°, forearm-rotation RMS
@@ -89,6 +89,13 @@ cell "pour, len-2, 2 sensors" right pour 819 2 len-2 30 "" 4.0 2.5 2 3       # 3
 # The strap turned 5° about the forearm's axis (of the 5°, 3°, 5°) is a constant offset of
 # the rotation that no sensor can see: rotation bound 5° + the 3° bar.
 cell "drink, mount, 2 sensors" right drink 815 2 mount 30 "" 1.0 1.0 2 8     # 0.78 cm, 5.11°; bias 1.58 cm
+
+# A magnet on the forearm sensor's strap (armtrack-sim's 0.37 Earth fields): wiping turns the
+# forearm too little for the hard-iron fit, and the field at the table, steady, is adopted as
+# a new field about 30 s in; the heading must hold the two-sensor bars and not drift.
+# Without the heading reference taken afresh from the adopted field (lib/orient.c): 5.98 cm,
+# drift 2.16 (0.51 cm, 0.84°, 0.32°, drift 0.50 with it; release build, double)
+cell "wipe, magnet, 60 s, 2 sensors" right wipe 824 2 magnet 60 "" 1.0 1.0 2 3 1.5
 
 # One sensor, --pron estimate: known misses of the 3 cm (5 cm for the key) and 8°,
 # bounded at the value measured + 25 % (wrist cm, elbow cm, flexion °, rotation °).

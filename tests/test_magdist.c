@@ -104,6 +104,9 @@ typedef struct run_opts {
     double dist[3];
     double duration_s;
     double max_abs_head_after_s; /* heading error bound applies after this time */
+    void (*truth)(double R[9], double t); /* the motion (NULL: truth_R) */
+    int relative; /* 1: the fusion is given the start orientation (a heading relative to it,
+                   * as the arm tracker runs it); 0: north is the heading reference */
 } run_opts;
 
 typedef struct run_out {
@@ -118,10 +121,14 @@ static run_out run(const run_opts *o)
     at_fusion_settings s;
     at_fusion_settings_default(&s);
     s.gyr_timing = AT_RATE_INTERVAL_MEAN;
-    at_fusion_init(&f, &s, NULL, NULL);
-    const double g[3] = {0, 0, 9.81};
+    void (*truth)(double R[9], double t) = o->truth ? o->truth : truth_R;
     double Rp[9], R[9];
-    truth_R(Rp, 0.0);
+    truth(Rp, 0.0);
+    at_real R0[9];
+    for (int i = 0; i < 9; i++)
+        R0[i] = (at_real)Rp[i];
+    at_fusion_init(&f, &s, o->relative ? R0 : NULL, NULL);
+    const double g[3] = {0, 0, 9.81};
     run_out out = {0};
     double prev_head = 0.0;
     int have_prev = 0, nd = 0, nrej = 0;
@@ -129,7 +136,7 @@ static run_out run(const run_opts *o)
     long n = (long)(o->duration_s * FS_HZ);
     for (long k = 1; k <= n; k++) {
         double t = (double)k / FS_HZ, r[3], a[3], m[3], mw[3];
-        truth_R(R, t);
+        truth(R, t);
         rotvec_between(r, Rp, R);
         apply_t(a, R, g);
         for (int i = 0; i < 3; i++)
@@ -277,6 +284,42 @@ START_TEST(fusion_disturbance_rejected)
 }
 END_TEST
 
+/* Wiping a table with a magnet on the strap: still for 3 s in the start orientation, then
+ * in 2 s to the working one (80° about x, then 60° about the vertical) and there small turns
+ * only, ±8° about the vertical and ±5° about x (periods 3 s and 4.3 s). Too little rotation
+ * for the sphere fit, so the offset stays in every reading and its field in W, R·b, depends
+ * on the orientation. */
+static void truth_table(double R[9], double t)
+{
+    double u = t < 3.0 ? 0.0 : (t - 3.0) / 2.0, v = t < 5.0 ? 0.0 : t - 5.0;
+    double s = u >= 1.0 ? 1.0 : u * u * u * (10.0 - 15.0 * u + 6.0 * u * u); /* min. jerk */
+    double w = v < 1.0 ? v : 1.0;
+    const double z[3] = {0, 0, 1}, x[3] = {1, 0, 0};
+    double Rz[9], Rx[9];
+    rodrigues(Rz, z, (60.0 * s + w * 8.0 * sin(2.0 * PI * v / 3.0)) * PI / 180.0);
+    rodrigues(Rx, x, (80.0 * s + w * 5.0 * sin(2.0 * PI * v / 4.3)) * PI / 180.0);
+    mul(R, Rz, Rx);
+}
+
+/* The magnet's field at the table is steady in norm and dip, so after 20 s it is adopted as
+ * a new field (used from 60 s on). Its horizontal direction is not the one the start's
+ * reference heading was taken from (by hand): at the start b = (15, −10, 8) µT adds
+ * (15, −10) to the horizontal (0, 20) µT, a field atan(15/10) = 56.3° east of north; at the
+ * table R·b = (15.8, 8.2, −8.5) µT, a horizontal field (15.8, 28.2), 29.3° east. A reference
+ * kept from the start turns the heading by the 27° between them. Taken afresh from the new
+ * field, the heading stays the gyro's (exact here) but for the field's swing with the small
+ * turns: R·b moves by at most 17.8 µT · 8° + 19.7 µT · 5° = 4.2 µT against the horizontal
+ * 32.3 µT, atan(4.2/32.3) = 7.4°, and the 9-s heading correction follows a fraction of it. */
+START_TEST(fusion_strap_magnet_new_field_heading)
+{
+    run_opts o = {{15.0, -10.0, 8.0}, 60.0, 90.0, {0, 0, 0}, 90.0, 3.0, truth_table, 1};
+    run_out r = run(&o);
+    ck_assert_int_eq(r.hi_valid, 0);             /* no fit: too little rotation */
+    ck_assert_double_lt(r.rejected_frac_dist, 0.5); /* the field is in use */
+    ck_assert_double_lt(r.max_head_deg, 7.4);
+}
+END_TEST
+
 /* ------------------------------------------------------------------ the gyro's scale */
 
 /* A sensor tilted 20° about x turned about the vertical at 3 rad/s after a 3 s rest (1 s
@@ -359,6 +402,7 @@ static Suite *magdist_suite(void)
     tcase_add_test(tc, fusion_hard_iron_heading);
     tcase_add_test(tc, fusion_clean_field_heading);
     tcase_add_test(tc, fusion_disturbance_rejected);
+    tcase_add_test(tc, fusion_strap_magnet_new_field_heading);
     tcase_add_test(tc, gyro_scale_about_vertical_learnt);
     tcase_add_test(tc, gyro_scale_holds_heading_while_rejected);
     suite_add_tcase(s, tc);
