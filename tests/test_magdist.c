@@ -247,7 +247,7 @@ END_TEST
  * (sensor frame = W there) is (15, −10): field heading atan2(10, 15) off, ~34°. */
 START_TEST(fusion_hard_iron_heading)
 {
-    run_opts o = {{15.0, -10.0, 8.0}, 0, 0, {0, 0, 0}, 150.0, 120.0};
+    run_opts o = {{15.0, -10.0, 8.0}, 0, 0, {0, 0, 0}, 150.0, 120.0, NULL, 0};
     run_out r = run(&o);
     ck_assert_int_eq(r.hi_valid, 1);
     for (int i = 0; i < 3; i++)
@@ -263,7 +263,7 @@ END_TEST
 /* No offset: nothing is fitted and the heading stays with the truth. */
 START_TEST(fusion_clean_field_heading)
 {
-    run_opts o = {{0, 0, 0}, 0, 0, {0, 0, 0}, 60.0, 3.0};
+    run_opts o = {{0, 0, 0}, 0, 0, {0, 0, 0}, 60.0, 3.0, NULL, 0};
     run_out r = run(&o);
     ck_assert_int_eq(r.hi_valid, 0);
     ck_assert_double_lt(r.max_head_deg, 0.5);
@@ -276,7 +276,7 @@ END_TEST
  * up to atan(30/20) = 56° towards it). Afterwards the heading comes back without a jump. */
 START_TEST(fusion_disturbance_rejected)
 {
-    run_opts o = {{0, 0, 0}, 20.0, 40.0, {30.0, 0.0, 0.0}, 70.0, 3.0};
+    run_opts o = {{0, 0, 0}, 20.0, 40.0, {30.0, 0.0, 0.0}, 70.0, 3.0, NULL, 0};
     run_out r = run(&o);
     ck_assert_double_gt(r.rejected_frac_dist, 0.99);
     ck_assert_double_lt(r.max_head_deg, 0.5);
