@@ -1,14 +1,23 @@
 #!/bin/sh
-# Method 2's correction (lib/correction.c) end to end: on one-sensor functional tasks with
-# the forearm rotating (armtrack-sim, 60 s, --pron estimate) method 2 must be within an
-# absolute bound AND at least GAIN cm better than method 3 (the elbow filter alone), so the
-# test fails when the correction changes nothing or makes things worse. Checked by hand to
-# FAIL with the seeding removed (lib/correction.c: the LM step skipped, the search started
-# at the filter's estimate; the same as --seed-iterations 0, which is checked here too): the
-# measured values are in the comments, "method 2 vs method 3 -> no LM".
-# Removing the annealing does not fail it: in windows the chain explains the annealer finds
-# no better mode than the seed (README "Method 2 against the estimator").
-# Seeds are not those of bench/tasks.sh (101-109), which reports the README's figures.
+# Method 2's correction (lib/correction.c) end to end, judged by the wrist error against the
+# simulated truth (armtrack-sim, 60 s, one sensor, --pron estimate): method 2 must be within
+# an absolute bound AND at least GAIN cm better than method 3 (the elbow filter alone) AND
+# at least SEED_GAIN cm better than method 2 with its LM seeding off (--seed-iterations 0),
+# so the test fails when the correction changes nothing, makes things worse, or loses its
+# seeding. Cases:
+# - drink and comb, nominal: the correction on functional tasks;
+# - forearm (pattern 1) with the tracker told a start posture whose forearm rotation is
+#   120 deg off (told 0,0,60,0,120, the subject starts at 0,0,-60,0,0: the same forearm
+#   orientation, so neither gravity nor the field can tell): the filter alone stays in the
+#   wrong mode for tens of seconds, the seeded correction pulls it out.
+# Checked by hand to FAIL with the seeding removed in lib/correction.c (the LM step skipped,
+# the search started at the filter's estimate: the same as --seed-iterations 0, which is
+# run here too); the measured values are in the comments, "method 2 vs method 3 -> no LM".
+# The annealing is not checked: it changes no pose on any of these trials (printed as
+# "annealing off"; README "Method 2 against the estimator" says why), and a test that
+# cannot fail would prove nothing.
+# Seeds are not those of bench/tasks.sh (101-109), which reports the README's task figures,
+# nor those of the README's wrong-start figures (906-910).
 # usage: correction_cli.sh SIM DUMP EVAL
 set -u
 SIM=${1:?usage: correction_cli.sh SIM DUMP EVAL}
@@ -27,29 +36,44 @@ wrist() {
         "$EVAL" --estimate "$out.csv" --truth "$W/$1.truth.csv" --skip 3 --format json \
             >"$out.json" 2>"$out.eerr" && jget "$out.json" wrist mean_m
 }
-# case NAME "SIM ARGS" MAX_CM GAIN_CM SEED_GAIN_CM: method 2 within MAX_CM, better by GAIN_CM
-# than method 3 and by SEED_GAIN_CM than method 2 with its seeding off (--seed-iterations 0)
+# case NAME "SIM ARGS" "DUMP ARGS" MAX_CM GAIN_CM SEED_GAIN_CM ANNEAL_GAIN_CM: method 2 within
+# MAX_CM, better by GAIN_CM than method 3 and by SEED_GAIN_CM than method 2 with its seeding
+# off (--seed-iterations 0); and, unless ANNEAL_GAIN_CM is "-", method 2 with its seeding
+# off better by ANNEAL_GAIN_CM than with both stages off (the annealer alone at work)
 case_() {
+    n=$1 d=$3 max=$4 g=$5 gs=$6 ga=$7
     # shellcheck disable=SC2086
-    if ! "$SIM" $2 --output "$W/$1.xbus" --truth "$W/$1.truth.csv" 2>"$W/$1.sim.err"; then
-        echo "FAIL $1: armtrack-sim: $(cat "$W/$1.sim.err")" >&2
+    if ! "$SIM" $2 --output "$W/$n.xbus" --truth "$W/$n.truth.csv" 2>"$W/$n.sim.err"; then
+        echo "FAIL $n: armtrack-sim: $(cat "$W/$n.sim.err")" >&2
         fails=$((fails + 1))
         return
     fi
-    m3=$(wrist "$1" chain)
-    m2=$(wrist "$1" annealed)
-    m2s=$(wrist "$1" annealed "--seed-iterations 0")
-    if awk -v a="$m2" -v c="$m3" -v n="$m2s" -v m="$3" -v g="$4" -v gs="$5" 'BEGIN {
-        if (a == "" || c == "" || n == "" || a != a + 0 || c != c + 0 || n != n + 0) exit 1
-        exit !(a * 100 <= m && (c - a) * 100 >= g && (n - a) * 100 >= gs) }'; then
+    m3=$(wrist "$n" chain "$d")
+    m2=$(wrist "$n" annealed "$d")
+    m2s=$(wrist "$n" annealed "$d --seed-iterations 0")
+    m2a=$(wrist "$n" annealed "$d --anneal-iterations 0")
+    m0=$(wrist "$n" annealed "$d --seed-iterations 0 --anneal-iterations 0")
+    cm() { awk -v a="$1" 'BEGIN { if (a == a + 0) printf "%.2f", a * 100; else printf "?" }'; }
+    line="method 2 $(cm "$m2") cm (want <= $max); method 3 $(cm "$m3"), seeding off $(cm "$m2s") cm (want worse by >= $g, $gs); annealing off $(cm "$m2a") cm (not checked); both off $(cm "$m0") cm (want worse than seeding off by >= $ga)"
+    if awk -v a="$m2" -v c="$m3" -v s="$m2s" -v z="$m0" -v m="$max" -v g="$g" -v gs="$gs" \
+        -v ga="$ga" 'BEGIN {
+        if (a == "" || c == "" || s == "" || z == "" || a != a + 0 || c != c + 0 || s != s + 0 ||
+            z != z + 0) exit 1
+        exit !(a * 100 <= m && (c - a) * 100 >= g && (s - a) * 100 >= gs &&
+               (ga == "-" || (z - s) * 100 >= ga)) }'; then
         checks=$((checks + 1))
-        echo "ok   $1: method 2 $(awk -v a="$m2" 'BEGIN { printf "%.2f", a * 100 }') cm <= $3; method 3 $(awk -v a="$m3" 'BEGIN { printf "%.2f", a * 100 }'), seeding off $(awk -v a="$m2s" 'BEGIN { printf "%.2f", a * 100 }') cm (worse by >= $4, $5)"
+        echo "ok   $n: $line"
     else
-        echo "FAIL $1: method 2 '$m2' m (want <= $3 cm), method 3 '$m3' m, seeding off '$m2s' m (want worse by >= $4, $5 cm)" >&2
+        echo "FAIL $n: $line" >&2
         fails=$((fails + 1))
     fi
 }
-case_ drink "--pattern drink --duration 60 --seed 701" 8.2 0.5 0.2   # 7.71 vs 8.63 -> no LM 8.07
-case_ comb "--pattern comb --duration 60 --seed 704" 12.5 1.5 0.5    # 11.78 vs 14.18 -> no LM 12.71
+# 7.71 vs 8.63 -> no LM 8.07 -> neither 8.63
+case_ drink "--pattern drink --duration 60 --seed 701" "" 8.2 0.5 0.2 0.2
+# 11.78 vs 14.18 -> no LM 12.71 -> neither 14.18
+case_ comb "--pattern comb --duration 60 --seed 704" "" 12.5 1.5 0.5 0.5
+# 5.59 vs 6.53 -> no LM 7.65 (the annealer alone is worse here than neither, 6.53)
+case_ start120 "--pattern forearm --duration 60 --seed 905 --start-pose 0,0,-60,0,0" \
+    "--start-pose 0,0,60,0,120" 6.5 0.5 1.0 -
 echo "correction_cli: $checks checks passed, $fails failed"
 [ "$fails" -eq 0 ]
