@@ -1,5 +1,6 @@
-/* The annealer (lib/anneal.c): its random numbers, a known minimum found, the same seed
- * giving the same result, bounded iterations and steps. */
+/* The annealer (lib/anneal.c): its random numbers, a known minimum found, the global well of
+ * a double well reached from the other, the same seed giving the same result, bounded
+ * iterations and steps. */
 #include <check.h>
 #include <math.h>
 #include <string.h>
@@ -129,6 +130,44 @@ START_TEST(test_bounds)
 }
 END_TEST
 
+/* A double well, f(x) = (x² − 1)² + 0.3·x: minima near x = −1.04 (global, f ≈ −0.31) and
+ * x = +0.96 (local, f ≈ +0.29), a barrier of ~1 at x ≈ 0.07 between them (by hand: f'(x) =
+ * 4x³ − 4x + 0.3 = 0). */
+static at_real well_fn(const at_real *v, void *data)
+{
+    (void)data;
+    double x = (double)v[0];
+    return (at_real)((x * x - 1.0) * (x * x - 1.0) + 0.3 * x);
+}
+
+START_TEST(test_global_search)
+{
+    /* From the local minimum, the annealer with Cauchy steps up to 2 (the wells' spacing) must
+     * end in the global well (x < 0, f < −0.25) in at least 15 of 20 random streams (17 in
+     * the double and float builds when written); a local search (steps ≤ 0.02, no uphill
+     * move: T0 → 0) must stay in the local well in all 20. This is the global search's
+     * reach: the fast schedule (steps ∝ 1/k) leaves only the first proposals long, so steps
+     * up to 1 (two moves needed) made it 6 of 20. */
+    int global = 0, stuck = 0;
+    for (uint32_t seed = 1; seed <= 20; seed++) {
+        at_real v[1] = {AT_R(0.96)}, scale[1] = {1};
+        at_anneal_params ap = {50u, AT_R(0.01), AT_R(2.0), AT_R(1.0), 0u};
+        uint32_t rng = at_anneal_seed(seed);
+        at_anneal_result r = at_anneal_run(&ap, well_fn, NULL, 1u, v, scale, well_fn(v, NULL), &rng);
+        if ((double)v[0] < 0.0 && (double)r.energy < -0.25)
+            global++;
+        at_real w[1] = {AT_R(0.96)};
+        at_anneal_params lp = {50u, AT_R(0.001), AT_R(0.02), AT_R(1e-9), 0u};
+        rng = at_anneal_seed(seed);
+        at_anneal_run(&lp, well_fn, NULL, 1u, w, scale, well_fn(w, NULL), &rng);
+        if ((double)w[0] > 0.5)
+            stuck++;
+    }
+    ck_assert_int_ge(global, 15);
+    ck_assert_int_eq(stuck, 20);
+}
+END_TEST
+
 static Suite *anneal_suite(void)
 {
     Suite *s = suite_create("anneal");
@@ -140,6 +179,9 @@ static Suite *anneal_suite(void)
     suite_add_tcase(s, tc);
     tc = tcase_create("repeatable");
     tcase_add_test(tc, test_same_seed_same_result);
+    suite_add_tcase(s, tc);
+    tc = tcase_create("global search");
+    tcase_add_test(tc, test_global_search);
     suite_add_tcase(s, tc);
     tc = tcase_create("bounds");
     tcase_add_test(tc, test_bounds);
