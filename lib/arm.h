@@ -43,6 +43,15 @@ typedef struct at_arm {
     at_real win_u[3], win_D[3];
     at_real win_t;        /* time since the newest snapshot, s */
     at_real corr_pending[2]; /* the correction of θ and p not yet fed back */
+    /* The global stage (correction.c): the gyro's turn about the estimated flexion axis and
+     * about the hinge's z since the start (C, S), at each snapshot too, the start's θ, and
+     * the local windows since the last check. */
+    at_real hinge_cs[2];
+    at_real win_cs[AT_ENERGY_K * 2];
+    at_real theta0_rad;
+    int check_count;      /* local windows since the last check */
+    unsigned anchor_snaps; /* snapshots since the last rest (C, S start there), ≤ K */
+    unsigned global_taken; /* global moves taken (statistics) */
 #endif
 } at_arm;
 

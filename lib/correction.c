@@ -1,11 +1,22 @@
 /* Method 2, the paper's correction (eqs. (6)-(7)) as a search over the one-sensor
- * redundancy: every 0.125 s, the elbow filter's last 0.875 s of elbow flexion θ and forearm
- * rotation p is shifted as a whole by the (Δθ, Δp) that best explains the dead-reckoned
- * acceleration (energy.h), found by LM seeding (eq. 7) from the filter's own estimate, then
- * Penna's fast annealing from the seed over the family of elbows that fit the forearm's
- * orientation (θ alone with --pron fixed); the result is fed back into the filter when the
- * chain explains the window. Cost: one search per 12.5 samples at 100 Hz (the LM's few
- * iterations and ≤ 50 energy evaluations of 8 snapshots), nothing in between. */
+ * redundancy, in two stages on the dead-reckoned acceleration (eq. 1, energy.h):
+ * - local, every 0.125 s: the elbow filter's last 0.875 s of elbow flexion θ and forearm
+ *   rotation p is shifted as a whole by the (Δθ, Δp) that best explains the window, found by
+ *   LM seeding (eq. 7) from the filter's own estimate, then Penna's fast annealing from the
+ *   seed over elbow arcs of up to 10 cm (a mode taken only when clearly better); the result
+ *   is fed back into the filter when the chain explains the window;
+ * - global, once a second: when even the best shift of the filter's last 2.875 s does not
+ *   explain them, the filter may sit in another mode of the redundancy (for one forearm
+ *   orientation several elbows fit: a start posture whose forearm rotation is 120° off
+ *   leaves it there for tens of seconds). The hypotheses "p is off by a constant Δp since the
+ *   last rest" form a circle; for each, the gyro gives the elbow flexion path (hinge_step),
+ *   so the whole 3-s path of every Δp is known without running the filter again. Penna's
+ *   fast annealing (Cauchy moves, T_k = T0/(1 + k), ≤ 50 iterations) searches that circle,
+ *   and the best Δp replaces the filter's estimate when it explains the 3 s clearly better
+ *   than both the filter's path and the same gyro path without the offset (likelihood-ratio
+ *   tests) and fits.
+ * Cost: one LM and ≤ 50 evaluations of 8 snapshots per 12.5 samples at 100 Hz; one 3-s fit
+ * per 100 samples, and ≤ 50 evaluations of 24 snapshots more when that fit fails. */
 #include "arm.h"
 #include "arm_step.h"
 
@@ -35,8 +46,6 @@
 #define CORR_PRIOR_FLOOR_RAD (AT_R(10.0) * AT_DEG)
 /* A range-of-motion excess (arm.h's limits) costs one unit of energy per degree. */
 #define CORR_SIGMA_LIM_RAD (AT_R(1.0) * AT_DEG)
-/* With the forearm rotation held (--pron fixed) its offset is pinned. */
-#define CORR_PINNED_RAD AT_R(1e-6)
 /* The annealer's temperature at k = 0, energy units (one residual of 1σ). Assumed. */
 #define CORR_ANNEAL_T0 AT_R(1.0)
 /* A mode the annealer finds replaces the seed's only when clearly better: by 9 units of
@@ -51,6 +60,30 @@
  * step of a few cm in the pose every 0.125 s is a speed pulse that a movement analysis
  * (armtrack-report's repetitions, jerk) reads as motion. Assumed 1 s. */
 #define CORR_FEED_S AT_R(1.0)
+/* The local window (snapshots); the long one is AT_ENERGY_K = 24 (2.875 s): long enough to
+ * hold a whole flexion or reaching movement and its rests (0.5-1.5 s movements, Murphy
+ * 2006), over which a path in the wrong mode of the redundancy stops fitting. It is checked
+ * once a second. */
+#define CORR_LOCAL_K 8u
+#define CORR_CHECK_EVERY 8u
+/* The long window's degrees of freedom: 3·24 rows less 3·3 projected out and the 2 shift
+ * unknowns = 61. A failed check: its energy at the best shift beyond the χ² 99.9 %
+ * quantile, 100.9; a path that fits: within the 99 % quantile, 89.6 (with the assumed σ). */
+#define CORR_LONG_BAD_E AT_R(100.9)
+#define CORR_LONG_FIT_E AT_R(89.6)
+/* The global move is taken when it explains the long window better than the filter's path
+ * by the χ² 99.9 % quantile of 2 degrees of freedom (its Δp and the shift), 13.8: a
+ * likelihood-ratio test at 0.1 % significance (assumed). */
+#define CORR_GLOBAL_LR_E AT_R(13.8)
+/* A global move is another mode, not a local correction: |Δp| beyond 3σ of the local
+ * stage's prior floor (10°), 30°; nearer offsets are the local stage's. */
+#define CORR_GLOBAL_MIN_RAD (AT_R(30.0) * AT_DEG)
+/* LM iterations of a long-window fit (assumed; from a fitting start it converges in 2-3). */
+#define CORR_LONG_LM_ITER 5u
+/* The global annealer's moves of Δp (rad): Cauchy, the scale falling from 90° (the circle's
+ * modes lie up to 180° apart) as 1/(1 + k), to 1°. Assumed. */
+#define CORR_GLOBAL_STEP_MAX_RAD (AT_R(90.0) * AT_DEG)
+#define CORR_GLOBAL_STEP_MIN_RAD (AT_R(1.0) * AT_DEG)
 
 static at_real anneal_energy(const at_real *v, void *data)
 {
@@ -64,6 +97,10 @@ void at_correction_reset(at_arm *a)
     at_v3_set(a->win_u, AT_R(0.0), AT_R(0.0), AT_R(0.0));
     at_v3_set(a->win_D, AT_R(0.0), AT_R(0.0), AT_R(0.0));
     a->corr_pending[0] = a->corr_pending[1] = AT_R(0.0);
+    a->hinge_cs[0] = a->hinge_cs[1] = AT_R(0.0);
+    a->theta0_rad = a->theta_rad;
+    a->check_count = 0;
+    a->anchor_snaps = 0u;
 }
 
 /* Appends a snapshot of the filter's state; the integrals' origin moves to it (the stored
@@ -71,8 +108,11 @@ void at_correction_reset(at_arm *a)
 static void push_snapshot(at_arm *a, const arm_in *in)
 {
     if (a->win_n == AT_ENERGY_K) {
-        for (unsigned k = 1; k < AT_ENERGY_K; k++)
+        for (unsigned k = 1; k < AT_ENERGY_K; k++) {
             a->win[k - 1] = a->win[k];
+            a->win_cs[2 * k - 2] = a->win_cs[2 * k];
+            a->win_cs[2 * k - 1] = a->win_cs[2 * k + 1];
+        }
         a->win_n--;
     }
     for (unsigned k = 0; k < a->win_n; k++) {
@@ -81,6 +121,10 @@ static void push_snapshot(at_arm *a, const arm_in *in)
         for (int i = 0; i < 3; i++)
             sn->D[i] -= a->win_D[i] + a->win_u[i] * sn->t;
     }
+    if (a->anchor_snaps < AT_ENERGY_K)
+        a->anchor_snaps++;
+    a->win_cs[2 * a->win_n] = a->hinge_cs[0];
+    a->win_cs[2 * a->win_n + 1] = a->hinge_cs[1];
     at_energy_snap *sn = &a->win[a->win_n++];
     at_v3_copy(sn->x, in->x);
     at_m3_column(sn->z, in->R_wf, 2);
@@ -91,6 +135,152 @@ static void push_snapshot(at_arm *a, const arm_in *in)
     at_v3_set(a->win_u, AT_R(0.0), AT_R(0.0), AT_R(0.0));
     at_v3_set(a->win_D, AT_R(0.0), AT_R(0.0), AT_R(0.0));
     a->win_t = AT_R(0.0);
+}
+
+/* The gyro's turn about the hinge since the start: the flexion axis is y_h(p) = cos p·y +
+ * sin p·z and θ̇ = ω_F·y_h whenever the upper arm does not turn about it (ω_F = ω_U +
+ * θ̇·y_h − ṗ·x, CONTRACT §1); with the forearm rotation off by Δp the same gyro gives
+ * θ̇' = cos Δp·ω_F·y_h + sin Δp·ω_F·z_h, z_h = −sin p·y + cos p·z. So C = ∫ω_F·y_h and
+ * S = ∫ω_F·z_h, taken with the filter's p, give the elbow flexion θ0 + cos Δp·C + sin Δp·S
+ * of every constant offset Δp at once. */
+static void hinge_step(at_arm *a, const arm_in *in, at_real dt)
+{
+    at_real z[3];
+    at_m3_column(z, in->R_wf, 2);
+    at_real cp = at_cos(a->pron_rad), sp = at_sin(a->pron_rad);
+    at_real wy = at_v3_dot(in->omega, in->y), wz = at_v3_dot(in->omega, z);
+    a->hinge_cs[0] += (cp * wy + sp * wz) * dt;
+    a->hinge_cs[1] += (-sp * wy + cp * wz) * dt;
+}
+
+/* The energy of the newest n snapshots (AT_ENERGY_K or CORR_LOCAL_K) of win, the filter's
+ * estimate as a prior (prior 0: none). */
+static void window_params(const at_arm *a, const at_energy_snap *win, unsigned n, int prior,
+                          at_energy_params *p)
+{
+    const at_arm_settings *s = &a->set;
+    memset(p, 0, sizeof *p); /* every field, the arrays at_energy_prepare fills too */
+    p->L1 = s->upper_arm_m;
+    p->ls = s->forearm_m - s->sensor_from_wrist_m;
+    p->snap = win + (a->win_n - n);
+    p->n = n;
+    at_energy_prepare(p);
+    p->sigma_m = CORR_SIGMA_M;
+    p->sigma_theta_rad = prior ? at_sqrt(a->P[0]) : AT_R(1e6);
+    p->sigma_pron_rad = prior ? at_sqrt(a->P[8 * AT_ARM_NX + 8] +
+                                        CORR_PRIOR_FLOOR_RAD * CORR_PRIOR_FLOOR_RAD)
+                              : AT_R(1e6);
+    p->sigma_lim_rad = CORR_SIGMA_LIM_RAD;
+    p->elbow_min_rad = AT_ARM_ELBOW_MIN_RAD;
+    p->elbow_max_rad = AT_ARM_ELBOW_MAX_RAD;
+    p->pron_min_rad = AT_ARM_PRON_MIN_RAD;
+    p->pron_max_rad = AT_ARM_PRON_MAX_RAD;
+}
+
+/* The hypothesis "the forearm rotation is off by dp since the start": the long window's
+ * path with p_k + dp and θ_k from the gyro (hinge_step), into h. */
+static void hypothesis(const at_arm *a, at_real dp, at_energy_snap h[AT_ENERGY_K])
+{
+    at_real c = at_cos(dp), sn = at_sin(dp);
+    for (unsigned k = 0; k < a->win_n; k++) {
+        h[k] = a->win[k];
+        h[k].theta = a->theta0_rad + c * a->win_cs[2 * k] + sn * a->win_cs[2 * k + 1];
+        h[k].pron += dp;
+    }
+}
+
+/* A range-of-motion excess of the whole path, as energy (σ_lim per unit). */
+static at_real path_limits(const at_energy_snap *h, unsigned n)
+{
+    at_real E = AT_R(0.0);
+    for (unsigned k = 0; k < n; k++) {
+        at_real d = AT_R(0.0);
+        if (h[k].theta < AT_ARM_ELBOW_MIN_RAD)
+            d += AT_ARM_ELBOW_MIN_RAD - h[k].theta;
+        else if (h[k].theta > AT_ARM_ELBOW_MAX_RAD)
+            d += h[k].theta - AT_ARM_ELBOW_MAX_RAD;
+        if (h[k].pron < AT_ARM_PRON_MIN_RAD)
+            d += AT_ARM_PRON_MIN_RAD - h[k].pron;
+        else if (h[k].pron > AT_ARM_PRON_MAX_RAD)
+            d += h[k].pron - AT_ARM_PRON_MAX_RAD;
+        E += (d / CORR_SIGMA_LIM_RAD) * (d / CORR_SIGMA_LIM_RAD);
+    }
+    return E;
+}
+
+typedef struct global_search {
+    const at_arm *a;
+    at_energy_snap h[AT_ENERGY_K];
+} global_search;
+
+/* The annealer's objective: the hypothesis dp's path over the long window, unshifted. */
+static at_real global_energy(const at_real *v, void *data)
+{
+    global_search *g = (global_search *)data;
+    hypothesis(g->a, v[0], g->h);
+    at_energy_params p;
+    window_params(g->a, g->h, AT_ENERGY_K, 0, &p);
+    const at_real zero[2] = {AT_R(0.0), AT_R(0.0)};
+    return at_energy_eval(&p, zero, (at_real *)0) + path_limits(g->h, AT_ENERGY_K);
+}
+
+/* The long window's energy of a path (its best shift, no prior; v: that shift). */
+static at_real long_fit(const at_arm *a, const at_energy_snap *win, at_real v[2])
+{
+    at_energy_params p;
+    window_params(a, win, AT_ENERGY_K, 0, &p);
+    v[0] = v[1] = AT_R(0.0);
+    return at_seed_lm(&p, v, CORR_LONG_LM_ITER).energy + path_limits(win, AT_ENERGY_K);
+}
+
+/* The global stage (see the top of the file); the annealer's iterations. */
+static unsigned global_stage(at_arm *a)
+{
+    const at_arm_settings *s = &a->set;
+    at_real vm[2];
+    at_real Em = long_fit(a, a->win, vm);
+    if (!(Em > CORR_LONG_BAD_E))
+        return 0u;
+    global_search g;
+    g.a = a;
+    at_anneal_params ap = {s->anneal_iterations, CORR_GLOBAL_STEP_MIN_RAD,
+                           CORR_GLOBAL_STEP_MAX_RAD, CORR_ANNEAL_T0, 0u};
+    const at_real scale[1] = {AT_R(1.0)};
+    at_real dp[1] = {AT_R(0.0)};
+    at_anneal_result ar = at_anneal_run(&ap, global_energy, &g, 1u, dp, scale,
+                                        global_energy(dp, &g), &a->rng);
+    /* the same gyro-derived path without the offset: what the offset itself explains */
+    at_real vh[2];
+    hypothesis(a, AT_R(0.0), g.h);
+    at_real E0 = long_fit(a, g.h, vh);
+    hypothesis(a, dp[0], g.h);
+    at_real Eh = long_fit(a, g.h, vh);
+    if (!(at_fabs(dp[0]) >= CORR_GLOBAL_MIN_RAD && Eh <= CORR_LONG_FIT_E &&
+          Em - Eh > CORR_GLOBAL_LR_E && E0 - Eh > CORR_GLOBAL_LR_E))
+        return ar.iterations;
+    /* taken: the filter's estimate and its window move to the hypothesis (its shift too),
+     * and C, S turn with the flexion axis */
+    at_real c = at_cos(dp[0]), sn = at_sin(dp[0]);
+    int hit = 0;
+    a->theta_rad = at_elbow_limit_clamp(a->theta0_rad + c * a->hinge_cs[0] +
+                                        sn * a->hinge_cs[1] + vh[0], &hit);
+    a->pron_rad += a->corr_pending[1] + dp[0] + vh[1];
+    a->corr_pending[0] = a->corr_pending[1] = AT_R(0.0);
+    at_real C = a->hinge_cs[0], S = a->hinge_cs[1];
+    a->hinge_cs[0] = c * C + sn * S;
+    a->hinge_cs[1] = -sn * C + c * S;
+    a->theta0_rad += vh[0];
+    for (unsigned k = 0; k < a->win_n; k++) {
+        a->win[k] = g.h[k];
+        a->win[k].theta += vh[0];
+        a->win[k].pron += vh[1];
+        C = a->win_cs[2 * k];
+        S = a->win_cs[2 * k + 1];
+        a->win_cs[2 * k] = c * C + sn * S;
+        a->win_cs[2 * k + 1] = -sn * C + c * S;
+    }
+    a->global_taken++;
+    return ar.iterations;
 }
 
 /* The pose of the filter's (θ, p) for this sample's forearm frame. */
@@ -144,30 +334,21 @@ void at_correction_step(at_arm *a, const arm_in *in, int resting, at_real dt, ar
         a->win_u[i] += acc * dt;
     }
     a->win_t += dt;
+    hinge_step(a, in, dt);
+    if (resting) {
+        /* a rest anchors the hypotheses anew: θ is the filter's, the gyro's turn restarts */
+        a->theta0_rad = a->theta_rad + a->corr_pending[0];
+        a->hinge_cs[0] = a->hinge_cs[1] = AT_R(0.0);
+        a->anchor_snaps = 0u;
+    }
     if (a->win_n > 0u && a->win_t < CORR_SNAP_S)
         return;
     push_snapshot(a, in);
-    if (a->win_n < AT_ENERGY_K)
+    if (a->win_n < CORR_LOCAL_K)
         return;
 
     at_energy_params p;
-    memset(&p, 0, sizeof p); /* every field, the arrays at_energy_prepare fills too */
-    p.L1 = s->upper_arm_m;
-    p.ls = s->forearm_m - s->sensor_from_wrist_m;
-    p.snap = a->win;
-    p.n = a->win_n;
-    at_energy_prepare(&p);
-    p.sigma_m = CORR_SIGMA_M;
-    p.sigma_theta_rad = at_sqrt(a->P[0]);
-    p.sigma_pron_rad = s->estimate_pron ? at_sqrt(a->P[8 * AT_ARM_NX + 8] +
-                                                  CORR_PRIOR_FLOOR_RAD * CORR_PRIOR_FLOOR_RAD)
-                                        : CORR_PINNED_RAD;
-    p.sigma_lim_rad = CORR_SIGMA_LIM_RAD;
-    p.elbow_min_rad = AT_ARM_ELBOW_MIN_RAD;
-    p.elbow_max_rad = AT_ARM_ELBOW_MAX_RAD;
-    /* a held forearm rotation is the start posture's, inside its range: no limit row */
-    p.pron_min_rad = s->estimate_pron ? AT_ARM_PRON_MIN_RAD : -AT_PI;
-    p.pron_max_rad = s->estimate_pron ? AT_ARM_PRON_MAX_RAD : AT_PI;
+    window_params(a, a->win, CORR_LOCAL_K, 1, &p);
 
     /* eq. (7): the local minimum next to the filter's estimate (seed_iterations 0: the
      * search starts at the filter's estimate itself) */
@@ -209,5 +390,11 @@ void at_correction_step(at_arm *a, const arm_in *in, int resting, at_real dt, ar
     for (unsigned k = 0; k < a->win_n; k++) {
         a->win[k].theta += v[0];
         a->win[k].pron += v[1];
+    }
+    /* the global stage, once a second over the long window */
+    if (s->anneal_iterations && a->win_n == AT_ENERGY_K && a->anchor_snaps >= AT_ENERGY_K &&
+        ++a->check_count >= (int)CORR_CHECK_EVERY) {
+        a->check_count = 0;
+        out->iterations += global_stage(a);
     }
 }

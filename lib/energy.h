@@ -24,7 +24,7 @@
 
 #include "armtrack/at_common.h"
 
-#define AT_ENERGY_K 8                         /* snapshots in a window, at most */
+#define AT_ENERGY_K 24                        /* snapshots in a window, at most */
 #define AT_ENERGY_NX 2                        /* state: Δθ, Δp */
 #define AT_ENERGY_NRES (3 * AT_ENERGY_K + 4)  /* rows: window 3·K, prior 2, limits 2 */
 

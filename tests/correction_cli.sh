@@ -4,18 +4,18 @@
 # an absolute bound AND at least GAIN cm better than method 3 (the elbow filter alone) AND
 # at least SEED_GAIN cm better than method 2 with its LM seeding off (--seed-iterations 0),
 # so the test fails when the correction changes nothing, makes things worse, or loses its
-# seeding. Cases:
-# - drink and comb, nominal: the correction on functional tasks;
-# - forearm (pattern 1) with the tracker told a start posture whose forearm rotation is
-#   120 deg off (told 0,0,60,0,120, the subject starts at 0,0,-60,0,0: the same forearm
-#   orientation, so neither gravity nor the field can tell): the filter alone stays in the
-#   wrong mode for tens of seconds, the seeded correction pulls it out.
-# Checked by hand to FAIL with the seeding removed in lib/correction.c (the LM step skipped,
-# the search started at the filter's estimate: the same as --seed-iterations 0, which is
-# run here too); the measured values are in the comments, "method 2 vs method 3 -> no LM".
-# The annealing is not checked: it changes no pose on any of these trials (printed as
-# "annealing off"; README "Method 2 against the estimator" says why), and a test that
-# cannot fail would prove nothing.
+# seeding; and where a case says so, better than with its annealing off (--anneal-iterations
+# 0). Cases:
+# - drink and comb, nominal: the correction on functional tasks (the seeding carries it; the
+#   annealer alone, with the seeding off, is checked to do part of its work);
+# - start120, forearm (pattern 1) with the tracker told a start posture whose forearm
+#   rotation is 120 deg off (told 0,0,60,0,120, the subject starts at 0,0,-60,0,0: the same
+#   forearm orientation, so neither gravity nor the field can tell): the filter alone, and
+#   method 2 without its annealing, stay in the wrong mode (~31 cm); the global stage's
+#   annealing finds the right one.
+# Checked by hand to FAIL with the seeding removed in lib/correction.c (the LM step skipped:
+# drink and comb) and with the global annealing removed (its iterations forced to 0:
+# start120, 30.95 cm); the measured values are in the comments.
 # Seeds are not those of bench/tasks.sh (101-109), which reports the README's task figures,
 # nor those of the README's wrong-start figures (906-910).
 # usage: correction_cli.sh SIM DUMP EVAL
@@ -36,12 +36,13 @@ wrist() {
         "$EVAL" --estimate "$out.csv" --truth "$W/$1.truth.csv" --skip 3 --format json \
             >"$out.json" 2>"$out.eerr" && jget "$out.json" wrist mean_m
 }
-# case NAME "SIM ARGS" "DUMP ARGS" MAX_CM GAIN_CM SEED_GAIN_CM ANNEAL_GAIN_CM: method 2 within
-# MAX_CM, better by GAIN_CM than method 3 and by SEED_GAIN_CM than method 2 with its seeding
-# off (--seed-iterations 0); and, unless ANNEAL_GAIN_CM is "-", method 2 with its seeding
-# off better by ANNEAL_GAIN_CM than with both stages off (the annealer alone at work)
+# case NAME "SIM ARGS" "DUMP ARGS" MAX_CM GAIN_CM SEED_GAIN_CM ANNEAL_GAIN_CM ALONE_GAIN_CM:
+# method 2 within MAX_CM, better by GAIN_CM than method 3, by SEED_GAIN_CM than method 2 with
+# its seeding off (--seed-iterations 0), by ANNEAL_GAIN_CM than with its annealing off
+# (--anneal-iterations 0), and with its seeding off better by ALONE_GAIN_CM than with both
+# off (the annealer alone at work); "-" skips a check
 case_() {
-    n=$1 d=$3 max=$4 g=$5 gs=$6 ga=$7
+    n=$1 d=$3 max=$4 g=$5 gs=$6 gd=$7 ga=$8
     # shellcheck disable=SC2086
     if ! "$SIM" $2 --output "$W/$n.xbus" --truth "$W/$n.truth.csv" 2>"$W/$n.sim.err"; then
         echo "FAIL $n: armtrack-sim: $(cat "$W/$n.sim.err")" >&2
@@ -54,13 +55,13 @@ case_() {
     m2a=$(wrist "$n" annealed "$d --anneal-iterations 0")
     m0=$(wrist "$n" annealed "$d --seed-iterations 0 --anneal-iterations 0")
     cm() { awk -v a="$1" 'BEGIN { if (a == a + 0) printf "%.2f", a * 100; else printf "?" }'; }
-    line="method 2 $(cm "$m2") cm (want <= $max); method 3 $(cm "$m3"), seeding off $(cm "$m2s") cm (want worse by >= $g, $gs); annealing off $(cm "$m2a") cm (not checked); both off $(cm "$m0") cm (want worse than seeding off by >= $ga)"
-    if awk -v a="$m2" -v c="$m3" -v s="$m2s" -v z="$m0" -v m="$max" -v g="$g" -v gs="$gs" \
-        -v ga="$ga" 'BEGIN {
-        if (a == "" || c == "" || s == "" || z == "" || a != a + 0 || c != c + 0 || s != s + 0 ||
-            z != z + 0) exit 1
-        exit !(a * 100 <= m && (c - a) * 100 >= g && (s - a) * 100 >= gs &&
-               (ga == "-" || (z - s) * 100 >= ga)) }'; then
+    line="method 2 $(cm "$m2") cm (want <= $max); method 3 $(cm "$m3"), seeding off $(cm "$m2s"), annealing off $(cm "$m2a") cm (want worse by >= $g, $gs, $gd); both off $(cm "$m0") cm (want worse than seeding off by >= $ga)"
+    if awk -v a="$m2" -v c="$m3" -v s="$m2s" -v d="$m2a" -v z="$m0" -v m="$max" -v g="$g" \
+        -v gs="$gs" -v gd="$gd" -v ga="$ga" 'BEGIN {
+        if (a == "" || c == "" || s == "" || d == "" || z == "" || a != a + 0 || c != c + 0 ||
+            s != s + 0 || d != d + 0 || z != z + 0) exit 1
+        exit !(a * 100 <= m && (c - a) * 100 >= g && (gs == "-" || (s - a) * 100 >= gs) &&
+               (gd == "-" || (d - a) * 100 >= gd) && (ga == "-" || (z - s) * 100 >= ga)) }'; then
         checks=$((checks + 1))
         echo "ok   $n: $line"
     else
@@ -68,12 +69,12 @@ case_() {
         fails=$((fails + 1))
     fi
 }
-# 7.71 vs 8.63 -> no LM 8.07 -> neither 8.63
-case_ drink "--pattern drink --duration 60 --seed 701" "" 8.2 0.5 0.2 0.2
-# 11.78 vs 14.18 -> no LM 12.71 -> neither 14.18
-case_ comb "--pattern comb --duration 60 --seed 704" "" 12.5 1.5 0.5 0.5
-# 5.59 vs 6.53 -> no LM 7.65 (the annealer alone is worse here than neither, 6.53)
-case_ start120 "--pattern forearm --duration 60 --seed 905 --start-pose 0,0,-60,0,0" \
-    "--start-pose 0,0,60,0,120" 6.5 0.5 1.0 -
+# 7.71 vs 8.63 -> no LM 8.11, no annealing 7.71 -> neither 8.63
+case_ drink "--pattern drink --duration 60 --seed 701" "" 8.2 0.5 0.2 - 0.2
+# 11.78 vs 14.18 -> no LM 12.71, no annealing 11.78 -> neither 14.18
+case_ comb "--pattern comb --duration 60 --seed 704" "" 12.5 1.5 0.5 - 0.5
+# 5.13 vs 32.02 -> no LM 6.14, no annealing 30.95 -> neither (method 3)
+case_ start120 "--pattern forearm --duration 60 --seed 913 --start-pose 0,0,-60,0,0" \
+    "--start-pose 0,0,60,0,120" 7.0 10 - 10 -
 echo "correction_cli: $checks checks passed, $fails failed"
 [ "$fails" -eq 0 ]

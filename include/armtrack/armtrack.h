@@ -250,11 +250,12 @@ typedef struct at_stats {
  *  the whole state 2,704 B, 2,186 B of it besides the queue and payload buffer) / 4.5–4.75
  *  KiB with two-sensor support, double
  *  8.3–8.5 KiB with two-sensor support:
- *  two-sensor tracking runs a one-sensor estimate alongside, for the fall-back). */
+ *  two-sensor tracking runs a one-sensor estimate alongside, for the fall-back; method 2's
+ *  3-s window adds 2.0 KiB double, 1.0 KiB float). */
 #if AT_USE_FLOAT
-#define AT_TRACKER_CORE_SIZE (AT_HAVE_TWO_SENSOR ? 5376u : AT_HAVE_CORRECTION ? 2816u : 2304u)
+#define AT_TRACKER_CORE_SIZE (AT_HAVE_TWO_SENSOR ? 7168u : AT_HAVE_CORRECTION ? 4096u : 2304u)
 #else
-#define AT_TRACKER_CORE_SIZE (AT_HAVE_TWO_SENSOR ? 9728u : 5120u)
+#define AT_TRACKER_CORE_SIZE (AT_HAVE_TWO_SENSOR ? 12288u : 7680u)
 #endif
 /** Bytes of one queued sample, at most (checked at build time): the forearm's acc, gyr and
  *  mag, the upper arm's with two-sensor support, time and counters. */
