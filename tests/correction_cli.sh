@@ -6,15 +6,15 @@
 # so the test fails when the correction changes nothing, makes things worse, or loses its
 # seeding; and where a case says so, better than with its annealing off (--anneal-iterations
 # 0). Cases:
-# - drink and comb, nominal: the correction on functional tasks (the seeding carries it; the
-#   annealer alone, with the seeding off, is checked to do part of its work);
+# - drink and comb, nominal: the correction on functional tasks (on comb the seeding carries
+#   it and the annealer alone, with the seeding off, is checked to do part of its work);
 # - start120, forearm (pattern 1) with the tracker told a start posture whose forearm
 #   rotation is 120 deg off (told 0,0,60,0,120, the subject starts at 0,0,-60,0,0: the same
 #   forearm orientation, so neither gravity nor the field can tell): the filter alone, and
 #   method 2 without its annealing, stay in the wrong mode (~31 cm); the global stage's
 #   annealing finds the right one.
 # Checked by hand to FAIL with the seeding removed in lib/correction.c (the LM step skipped:
-# drink and comb) and with the global annealing removed (its iterations forced to 0:
+# comb) and with the global annealing removed (its iterations forced to 0:
 # start120, 30.95 cm); the measured values are in the comments.
 # Seeds are not those of bench/tasks.sh (101-109), which reports the README's task figures,
 # nor those of the README's wrong-start figures (906-910).
@@ -60,8 +60,9 @@ case_() {
         -v gs="$gs" -v gd="$gd" -v ga="$ga" 'BEGIN {
         if (a == "" || c == "" || s == "" || d == "" || z == "" || a != a + 0 || c != c + 0 ||
             s != s + 0 || d != d + 0 || z != z + 0) exit 1
-        exit !(a * 100 <= m && (c - a) * 100 >= g && (gs == "-" || (s - a) * 100 >= gs) &&
-               (gd == "-" || (d - a) * 100 >= gd) && (ga == "-" || (z - s) * 100 >= ga)) }'; then
+        exit !(a * 100 <= m && (g == "-" || (c - a) * 100 >= g) &&
+               (gs == "-" || (s - a) * 100 >= gs) && (gd == "-" || (d - a) * 100 >= gd) &&
+               (ga == "-" || (z - s) * 100 >= ga)) }'; then
         checks=$((checks + 1))
         echo "ok   $n: $line"
     else
@@ -69,11 +70,13 @@ case_() {
         fails=$((fails + 1))
     fi
 }
-# 7.71 vs 8.63 -> no LM 8.11, no annealing 7.71 -> neither 8.63
-case_ drink "--pattern drink --duration 60 --seed 701" "" 8.2 0.5 0.2 - 0.2
-# 11.78 vs 14.18 -> no LM 12.71, no annealing 11.78 -> neither 14.18
+# drink: 7.71 vs 8.63 -> no LM 8.07 before the elbow filter relaxed the elbow at rests; with
+# it and the rate taken at the sample's instant 6.85 vs 6.88 -> no LM 6.88: no gain left to
+# check here, only the bound
+case_ drink "--pattern drink --duration 60 --seed 701" "" 7.5 - - - -
+# 11.30 vs 13.56 -> no LM 12.22, no annealing 11.30 -> neither 13.56
 case_ comb "--pattern comb --duration 60 --seed 704" "" 12.5 1.5 0.5 - 0.5
-# 5.13 vs 32.02 -> no LM 6.14, no annealing 30.95 -> neither (method 3)
+# 5.38 vs 31.80 -> no LM 6.44, no annealing 30.75 -> neither (method 3)
 case_ start120 "--pattern forearm --duration 60 --seed 913 --start-pose 0,0,-60,0,0" \
     "--start-pose 0,0,60,0,120" 7.0 10 - 10 -
 echo "correction_cli: $checks checks passed, $fails failed"
