@@ -123,6 +123,12 @@ typedef struct at_arm_settings {
     int estimate_pron;            /**< one sensor, methods 2 and 3: 1 estimates the forearm
                                        rotation; 0 (default) holds it at the start posture's
                                        (the paper's four-variable model); see the README */
+    int adapt_start_pose;         /**< 1 (default): when the initial rest's gravity is more
+                                       than 20° from where start_pose_rad puts it
+                                       (at_stats::start_pose_mismatch), the tracking starts
+                                       from the posture nearest to start_pose_rad that
+                                       explains it (both sensors' with two); 0: always
+                                       start_pose_rad as given. See the README */
 } at_arm_settings;
 
 /** Everything at_init() needs. Start from at_config_default(). */
@@ -237,6 +243,16 @@ typedef struct at_stats {
                                        20° from what the configured start posture predicts
                                        (the recording began in another posture) */
     at_real start_pose_tilt_rad; /**< that angle (arm model; 0 until the initial rest ends) */
+    uint64_t start_pose_adapted; /**< 1: the tracking started from a posture fitted to the
+                                      initial rest's gravity (start_pose_mismatch with
+                                      at_arm_settings::adapt_start_pose), given in
+                                      start_pose_fit_rad */
+    at_real start_pose_fit_rad[5]; /**< flex, abd, rot, elbow, pron the tracking started
+                                        from (arm model; the configured posture when not
+                                        adapted; 0 until the initial rest ends) */
+    at_real start_pose_fit_tilt_rad; /**< the angle between the forearm sensor's gravity and
+                                          the one the fitted posture predicts (left to the
+                                          mounting) */
 } at_stats;
 
 /** @} */
@@ -247,14 +263,15 @@ typedef struct at_stats {
 
 /** Bytes of tracker state besides the sample queue and the XBus payload buffer (checked at
  *  build time against the real state; measured: float 2.2 KiB one-sensor (Cortex-M4F:
- *  the whole state 2,704 B, 2,186 B of it besides the queue and payload buffer) / 4.5–4.75
+ *  the whole state 2,752 B, 2,234 B of it besides the queue and payload buffer) / 4.5–4.75
  *  KiB with two-sensor support, double
  *  8.3–8.5 KiB with two-sensor support:
- *  two-sensor tracking runs a one-sensor estimate alongside, for the fall-back). */
+ *  two-sensor tracking runs a one-sensor estimate alongside, for the fall-back; method 2's
+ *  3-s window adds 2.0 KiB double, 1.0 KiB float). */
 #if AT_USE_FLOAT
-#define AT_TRACKER_CORE_SIZE (AT_HAVE_TWO_SENSOR ? 5376u : AT_HAVE_CORRECTION ? 2816u : 2304u)
+#define AT_TRACKER_CORE_SIZE (AT_HAVE_TWO_SENSOR ? 7168u : AT_HAVE_CORRECTION ? 4096u : 2304u)
 #else
-#define AT_TRACKER_CORE_SIZE (AT_HAVE_TWO_SENSOR ? 9728u : 5120u)
+#define AT_TRACKER_CORE_SIZE (AT_HAVE_TWO_SENSOR ? 12288u : 7680u)
 #endif
 /** Bytes of one queued sample, at most (checked at build time): the forearm's acc, gyr and
  *  mag, the upper arm's with two-sensor support, time and counters. */
