@@ -245,6 +245,11 @@ static void ekf_elbow(const arm_in *in, const at_real zh[3], at_real L1, at_real
  * of relax_elbow, an angle of p): assumed 15°, a relaxed seated arm whose hand rests on a
  * lap or table does not hang plumb, the upper arm lies some 0-30° from vertical. */
 #define SIG_HANG_RAD (AT_R(15.0) * AT_DEG)
+/* 0 leaves the σ-only variance out (lib/meson.build: a firmware, for flash); σ is then the
+ * filter's covariance alone at rests with --pron estimate, over-confident there. */
+#ifndef AT_SIG_EXTRA
+#define AT_SIG_EXTRA 1
+#endif
 
 /* The posture variance θ, p of P weighted as in wrist_sigma (s2 = sin²θ). */
 static at_real post_var(const at_real P[NX * NX], at_real s2)
@@ -262,7 +267,8 @@ static at_real wrist_sigma(const at_arm *a, const at_real x[NX], const at_real w
     at_real d = at_fabs(a->twist_rad - (x[8] - s->start_pose_rad[4]));
     d = d < AT_PI ? d : AT_PI;
     at_real ch = AT_R(2.0) * at_sin(AT_R(0.5) * d);
-    at_real v = L1 * L1 * (kappa * (post_var(a->P, sn * sn) + a->sig_extra) + ch * ch);
+    at_real pe = AT_SIG_EXTRA ? a->sig_extra : AT_R(0.0);
+    at_real v = L1 * L1 * (kappa * (post_var(a->P, sn * sn) + pe) + ch * ch);
     at_real t2 = SIG_TILT_RAD * SIG_TILT_RAD, h2 = SIG_HEADING_RAD * SIG_HEADING_RAD;
     /* E|δ × w|² for δ = (δx, δy, δz), σ = (tilt, tilt, heading) */
     v += t2 * (w[0] * w[0] + w[1] * w[1] + AT_R(2.0) * w[2] * w[2]) +
@@ -499,7 +505,7 @@ void at_elbow_filter_step(at_arm *a, const arm_in *in, int resting, at_real dt, 
         if (!(P[i * NX + i] > AT_R(1e-12)))
             P[i * NX + i] = AT_R(1e-12);
     pv[3] = post_var(P, s2);
-    if (pron)
+    if (AT_SIG_EXTRA && pron)
         sig_extra_step(a, pv, relaxed, s2, dt);
 
     /* --- elbow limits: the state is clamped and the rate into the limit removed */

@@ -15,6 +15,11 @@ endforeach
 nlopt_src = nlopt_dep.found() ? files('seed_nlopt.c') : []
 
 lib_c_args = ['-DAT_BUILDING_LIB']
+# A firmware (-Dembedded=true) leaves out the σ-only variance of the rest's pseudo-measurements
+# (elbow_filter.c, sig_extra_step: --pron estimate's σ only), for flash.
+if embedded
+  lib_c_args += ['-DAT_SIG_EXTRA=0']
+endif
 if embedded
   libarmtrack = static_library('armtrack', core_src,
     include_directories: inc, c_args: lib_c_args, dependencies: [m_dep], install: true)
