@@ -15,15 +15,8 @@
 #   rest     the rest (zero-velocity) update off: in the fusion (method 1) or in the elbow
 #            filter (methods 2 and 3)
 # usage: accuracy_cli.sh SIM DUMP EVAL
-set -u
-SIM=${1:?usage: accuracy_cli.sh SIM DUMP EVAL}
-DUMP=${2:?}
-EVAL=${3:?}
-W=$(mktemp -d "${TMPDIR:-/tmp}/accuracy_cli.XXXXXX") || exit 1
-trap 'rm -rf "$W"' EXIT INT TERM
-fails=0
-checks=0
-jget() { grep "^  \"$2\":" "$1" | tr ',{}' '\n\n\n' | sed -n "s/^ *\"$3\": *\(.*\)$/\1/p" | head -n 1; }
+# shellcheck source=tests/cli_common.sh
+. "$(dirname "$0")/cli_common.sh"
 # below NAME GOT_M MAX_CM: the value (metres) must be finite and at most MAX_CM centimetres
 below() {
     if awk -v g="$2" -v m="$3" 'BEGIN { if (g == "" || g != g + 0) exit 1; exit !(g * 100 <= m) }'; then

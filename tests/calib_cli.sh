@@ -6,14 +6,8 @@
 # The calibration recordings are bench/accuracy2.sh's mount-cal ones (patterns forearm and
 # arm-updown, 20 s, 3 s of start posture first), with other seeds.
 # usage: calib_cli.sh SIM DUMP EVAL
-set -u
-SIM=${1:?usage: calib_cli.sh SIM DUMP EVAL}
-DUMP=${2:?}
-EVAL=${3:?}
-W=$(mktemp -d "${TMPDIR:-/tmp}/calib_cli.XXXXXX") || exit 1
-trap 'rm -rf "$W"' EXIT INT TERM
-fails=0
-checks=0
+# shellcheck source=tests/cli_common.sh
+. "$(dirname "$0")/cli_common.sh"
 fail() { echo "FAIL: $*" >&2; fails=$((fails + 1)); }
 ok() { checks=$((checks + 1)); }
 # near NAME GOT WANT TOL
@@ -24,7 +18,6 @@ near() {
         fail "$1: got '$2', want $3 +- $4"
     fi
 }
-jget() { grep "^  \"$2\":" "$1" | tr ',{}' '\n\n\n' | sed -n "s/^ *\"$3\": *\(.*\)$/\1/p" | head -n 1; }
 MERR="--mount-error 10,10,10 --upper-mount-error 10,10,10"
 # shellcheck disable=SC2086
 "$SIM" --sensors 2 --pattern forearm --duration 20 $MERR --seed 901 --output "$W/ce.xbus" 2>/dev/null &&

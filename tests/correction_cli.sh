@@ -19,15 +19,8 @@
 # Seeds are not those of bench/tasks.sh (101-109), which reports the README's task figures,
 # nor those of the README's wrong-start figures (906-910).
 # usage: correction_cli.sh SIM DUMP EVAL
-set -u
-SIM=${1:?usage: correction_cli.sh SIM DUMP EVAL}
-DUMP=${2:?}
-EVAL=${3:?}
-W=$(mktemp -d "${TMPDIR:-/tmp}/correction_cli.XXXXXX") || exit 1
-trap 'rm -rf "$W"' EXIT INT TERM
-fails=0
-checks=0
-jget() { grep "^  \"$2\":" "$1" | tr ',{}' '\n\n\n' | sed -n "s/^ *\"$3\": *\(.*\)$/\1/p" | head -n 1; }
+# shellcheck source=tests/cli_common.sh
+. "$(dirname "$0")/cli_common.sh"
 # wrist NAME METHOD [ARGS]: mean wrist error (m) of method METHOD on trial NAME, or ""
 wrist() {
     out=$W/$1-$2$(echo "${3:-}" | tr -c 'a-z0-9\n' _)

@@ -7,15 +7,8 @@
 # rotation is held (--pron fixed). Seeds are neither the design seeds (601, 602) nor those
 # of bench/tasks.sh (101-109), which reports the README's figures.
 # usage: onesensor_rest.sh SIM DUMP EVAL
-set -u
-SIM=${1:?usage: onesensor_rest.sh SIM DUMP EVAL}
-DUMP=${2:?}
-EVAL=${3:?}
-W=$(mktemp -d "${TMPDIR:-/tmp}/onesensor_rest.XXXXXX") || exit 1
-trap 'rm -rf "$W"' EXIT INT TERM
-fails=0
-checks=0
-jget() { grep "^  \"$2\":" "$1" | tr ',{}' '\n\n\n' | sed -n "s/^ *\"$3\": *\(.*\)$/\1/p" | head -n 1; }
+# shellcheck source=tests/cli_common.sh
+. "$(dirname "$0")/cli_common.sh"
 # case_ TASK SEED MAX_CM: mean wrist error of --pron estimate --method chain within MAX_CM
 case_() {
     b=$W/$1

@@ -13,13 +13,8 @@
 # (assumed: the scatter allowed between two samplings of one motion; the old code's gain
 # was 0.38-0.77 cm). Seed 7, on which the cause was found, is not among them.
 # usage: rate_cli.sh SIM DUMP EVAL
-set -u
-SIM=${1:?usage: rate_cli.sh SIM DUMP EVAL}
-DUMP=${2:?}
-EVAL=${3:?}
-W=$(mktemp -d "${TMPDIR:-/tmp}/rate_cli.XXXXXX") || exit 1
-trap 'rm -rf "$W"' EXIT INT TERM
-fails=0
+# shellcheck source=tests/cli_common.sh
+. "$(dirname "$0")/cli_common.sh"
 fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
 # mean wrist error (cm) of one trial: SEED NOISE SIM-OPTIONS...
 err() {

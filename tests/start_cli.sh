@@ -22,15 +22,8 @@
 # The last check runs the two-sensor drink with --adapt-start off: it must exceed the bound
 # (the trial is one the adaptation is needed for).
 # usage: start_cli.sh SIM DUMP EVAL
-set -u
-SIM=${1:?usage: start_cli.sh SIM DUMP EVAL}
-DUMP=${2:?}
-EVAL=${3:?}
-W=$(mktemp -d "${TMPDIR:-/tmp}/start_cli.XXXXXX") || exit 1
-trap 'rm -rf "$W"' EXIT INT TERM
-fails=0
-checks=0
-jget() { grep "^  \"$2\":" "$1" | tr ',{}' '\n\n\n' | sed -n "s/^ *\"$3\": *\(.*\)$/\1/p" | head -n 1; }
+# shellcheck source=tests/cli_common.sh
+. "$(dirname "$0")/cli_common.sh"
 # check NAME GOT OP BOUND UNIT: GOT (finite) must be <= BOUND (OP le) or > BOUND (OP gt)
 check() {
     if awk -v g="$2" -v op="$3" -v b="$4" 'BEGIN { if (g == "" || g != g + 0) exit 1
